@@ -1,0 +1,295 @@
+//! The one way to make a [`Diagram`]: from the face structure of conv(G*).
+//!
+//! The diagram is the normal fan of conv(G*) cut by the sphere (MATH.md section 2): a facet is a
+//! Voronoi vertex (its outward normal), a hull edge is a Voronoi edge, a hull vertex is a
+//! non-empty cell. Both algorithms describe what they found as a [`DualComplex`]; everything
+//! combinatorial is already decided there, the builder only orders, numbers and measures.
+
+use super::{Diagram, Edge, Method};
+use crate::cap::normalise;
+use crate::planes::Planes;
+use crate::predicates::Row;
+use std::f64::consts::PI;
+
+/// The face structure of the convex hull of the distinct dual points, as an algorithm found it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DualComplex {
+    /// One distinct dual point: its generator owns the whole sphere.
+    Point { generator: u32 },
+    /// conv(G*) is a segment with these ends: two hemispheres.
+    Segment { ends: [u32; 2] },
+    /// conv(G*) is a convex polygon (at least three corners, no three on a line), listed
+    /// counter-clockwise seen from the side of `+e_axis`: for consecutive corners `a, b, c`,
+    /// `orient4(h_a, h_b, h_c, (e_axis, 0))` is `Negative`. Cells are lunes between the two
+    /// antipodal vertices `+-n`, `n` the polygon's normal.
+    Polygon { corners: Vec<u32>, axis: usize },
+    /// conv(G*) is full-dimensional.
+    Polytope(FacetComplex),
+}
+
+/// The facets of a full-dimensional hull. Facet `f` has corners
+/// `corners[offsets[f]..offsets[f + 1]]` (at least three, no three on a line, all coplanar),
+/// counter-clockwise seen from outside; `across[k]` is the facet on the other side of the hull
+/// edge from `corners[k]` to the next corner of the same facet (cyclically).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FacetComplex {
+    pub offsets: Vec<u32>,
+    pub corners: Vec<u32>,
+    pub across: Vec<u32>,
+}
+
+impl FacetComplex {
+    /// An empty complex, ready for [`FacetComplex::push_facet`].
+    pub fn new() -> FacetComplex {
+        FacetComplex {
+            offsets: vec![0],
+            corners: Vec::new(),
+            across: Vec::new(),
+        }
+    }
+
+    /// Append a facet; returns its index.
+    pub fn push_facet(&mut self, corners: &[u32], across: &[u32]) -> u32 {
+        debug_assert_eq!(corners.len(), across.len());
+        self.corners.extend_from_slice(corners);
+        self.across.extend_from_slice(across);
+        self.offsets.push(self.corners.len() as u32);
+        (self.offsets.len() - 2) as u32
+    }
+
+    pub fn facet_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    fn range(&self, f: u32) -> std::ops::Range<usize> {
+        self.offsets[f as usize] as usize..self.offsets[f as usize + 1] as usize
+    }
+}
+
+/// Build the diagram of `planes` from the hull structure `complex` of its distinct dual points.
+pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
+    let n = planes.len();
+    let mut diagram = Diagram {
+        method,
+        planes,
+        vertices: Vec::new(),
+        cell_offsets: Vec::new(),
+        cell_vertices: Vec::new(),
+        cell_neighbors: Vec::new(),
+        cell_area: vec![0.0; n],
+        nonempty: vec![false; n],
+        edges: Vec::new(),
+    };
+    match complex {
+        DualComplex::Point { generator } => {
+            let cells = vec![(generator, Vec::new(), Vec::new())];
+            diagram.set_cells(cells);
+            diagram.cell_area[generator as usize] = 4.0 * PI;
+        }
+        DualComplex::Segment { ends: [a, b] } => {
+            diagram.set_cells(vec![(a, vec![], vec![b]), (b, vec![], vec![a])]);
+            diagram.cell_area[a as usize] = 2.0 * PI;
+            diagram.cell_area[b as usize] = 2.0 * PI;
+            diagram.edges = vec![Edge {
+                cells: [a.min(b), a.max(b)],
+                vertices: None,
+            }];
+        }
+        DualComplex::Polygon { corners, axis } => build_lunes(&mut diagram, &corners, axis),
+        DualComplex::Polytope(facets) => build_polytope(&mut diagram, &facets),
+    }
+    diagram
+}
+
+/// The dual point `P* = c / t` of a plane.
+pub(crate) fn dual_point(h: &Row) -> [f64; 3] {
+    [h[0] / h[3], h[1] / h[3], h[2] / h[3]]
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Signed area of the spherical triangle `a, b, c` (positive when counter-clockwise seen from
+/// outside).
+pub(crate) fn triangle_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let numerator = dot(a, cross(b, c));
+    let denominator = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
+    2.0 * numerator.atan2(denominator)
+}
+
+impl Diagram {
+    /// Store cells given as `(generator, vertices, neighbors)` in CSR form.
+    fn set_cells(&mut self, mut cells: Vec<(u32, Vec<u32>, Vec<u32>)>) {
+        cells.sort_by_key(|c| c.0);
+        let n = self.nonempty.len();
+        self.cell_offsets = Vec::with_capacity(n + 1);
+        self.cell_offsets.push(0);
+        let mut next = cells.into_iter().peekable();
+        for i in 0..n as u32 {
+            if let Some((_, vertices, neighbors)) = next.next_if(|c| c.0 == i) {
+                self.cell_vertices.extend(vertices);
+                self.cell_neighbors.extend(neighbors);
+                self.nonempty[i as usize] = true;
+            }
+            self.cell_offsets.push(self.cell_vertices.len() as u32);
+        }
+    }
+}
+
+/// Flat conv(G*): two antipodal vertices, one lune per polygon corner.
+fn build_lunes(diagram: &mut Diagram, corners: &[u32], axis: usize) {
+    let points: Vec<[f64; 3]> = corners
+        .iter()
+        .map(|&g| dual_point(diagram.plane(g)))
+        .collect();
+    // Newell's normal of the polygon, oriented by the exact orientation given with the corners.
+    let mut normal = [0.0; 3];
+    for k in 0..points.len() {
+        let c = cross(points[k], points[(k + 1) % points.len()]);
+        normal = [normal[0] + c[0], normal[1] + c[1], normal[2] + c[2]];
+    }
+    let mut normal = normalise(normal).unwrap_or([0.0, 0.0, 1.0]);
+    if normal[axis] < 0.0 {
+        normal = normal.map(|x| -x);
+    }
+    diagram.vertices = vec![normal, normal.map(|x| -x)];
+    let m = corners.len();
+    let mut cells = Vec::with_capacity(m);
+    for k in 0..m {
+        let (p, i, q) = (corners[(k + m - 1) % m], corners[k], corners[(k + 1) % m]);
+        cells.push((i, vec![0, 1], vec![p, q]));
+        // The lune's angle is the polygon's exterior angle at corner i.
+        let before = cross(sub(points[k], points[(k + m - 1) % m]), normal);
+        let after = cross(sub(points[(k + 1) % m], points[k]), normal);
+        let angle = dot(cross(before, after), normal).atan2(dot(before, after));
+        diagram.cell_area[i as usize] = 2.0 * angle;
+        // Around cell i the edge to q runs from vertex 1 to vertex 0.
+        diagram.edges.push(if i < q {
+            Edge {
+                cells: [i, q],
+                vertices: Some([1, 0]),
+            }
+        } else {
+            Edge {
+                cells: [q, i],
+                vertices: Some([0, 1]),
+            }
+        });
+    }
+    diagram.edges.sort_unstable_by_key(|e| e.cells);
+    diagram.set_cells(cells);
+}
+
+/// Full-dimensional conv(G*): facets are vertices, hull edges are Voronoi edges.
+fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
+    let facet_count = facets.facet_count();
+    diagram.vertices = (0..facet_count as u32)
+        .map(|f| facet_normal(diagram, facets, f))
+        .collect();
+
+    // For every generator, one (facet, position) where it is a corner.
+    let n = diagram.len();
+    let mut first = vec![u32::MAX; n];
+    for (k, &g) in facets.corners.iter().enumerate() {
+        if first[g as usize] == u32::MAX {
+            first[g as usize] = k as u32;
+        }
+    }
+    let facet_of_slot = {
+        let mut owner = vec![0u32; facets.corners.len()];
+        for f in 0..facet_count {
+            for slot in facets.range(f as u32) {
+                owner[slot] = f as u32;
+            }
+        }
+        owner
+    };
+
+    diagram.cell_offsets = Vec::with_capacity(n + 1);
+    diagram.cell_offsets.push(0);
+    diagram.cell_vertices.reserve(facets.corners.len());
+    diagram.cell_neighbors.reserve(facets.corners.len());
+    let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
+    for i in 0..n as u32 {
+        let start_slot = first[i as usize];
+        if start_slot != u32::MAX {
+            diagram.nonempty[i as usize] = true;
+            let cell_start = diagram.cell_vertices.len();
+            let mut slot = start_slot as usize;
+            loop {
+                let f = facet_of_slot[slot];
+                let range = facets.range(f);
+                // The corner before i in facet f: the hull edge (previous -> i) leads to the
+                // next facet counter-clockwise around i, across the Voronoi edge between the
+                // cells of i and of that corner.
+                let before = if slot == range.start {
+                    range.end - 1
+                } else {
+                    slot - 1
+                };
+                diagram.cell_vertices.push(f);
+                diagram.cell_neighbors.push(facets.corners[before]);
+                let next_facet = facets.across[before];
+                let next_range = facets.range(next_facet);
+                slot = next_range
+                    .clone()
+                    .find(|&s| facets.corners[s] == i)
+                    .expect("bug: facet across an edge does not contain the edge's corner");
+                if slot == start_slot as usize {
+                    break;
+                }
+            }
+            let cell = cell_start..diagram.cell_vertices.len();
+            let vertices = &diagram.cell_vertices[cell.clone()];
+            let v0 = diagram.vertices[vertices[0] as usize];
+            let mut area = 0.0;
+            for k in 1..vertices.len().saturating_sub(1) {
+                let b = diagram.vertices[vertices[k] as usize];
+                let c = diagram.vertices[vertices[k + 1] as usize];
+                area += triangle_area(v0, b, c);
+            }
+            diagram.cell_area[i as usize] = area;
+            edges_of_cell.clear();
+            let m = vertices.len();
+            for k in 0..m {
+                let j = diagram.cell_neighbors[cell.start + k];
+                if j > i {
+                    edges_of_cell.push((j, vertices[k], vertices[(k + 1) % m]));
+                }
+            }
+            edges_of_cell.sort_unstable();
+            diagram
+                .edges
+                .extend(edges_of_cell.iter().map(|&(j, a, b)| Edge {
+                    cells: [i, j],
+                    vertices: Some([a, b]),
+                }));
+        }
+        diagram
+            .cell_offsets
+            .push(diagram.cell_vertices.len() as u32);
+    }
+}
+
+/// The outward unit normal of facet `f`, from three corners spread around it.
+fn facet_normal(diagram: &Diagram, facets: &FacetComplex, f: u32) -> [f64; 3] {
+    let range = facets.range(f);
+    let m = range.len();
+    let corner = |k: usize| dual_point(diagram.plane(facets.corners[range.start + k]));
+    let (a, b, c) = (corner(0), corner(m / 3), corner((2 * m) / 3));
+    let normal = cross(sub(b, a), sub(c, a));
+    normalise(normal).unwrap_or([0.0, 0.0, 1.0])
+}

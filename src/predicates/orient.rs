@@ -1,0 +1,282 @@
+//! `orient4`: the sign of a 4x4 determinant of homogeneous rows, the one predicate both
+//! construction algorithms are built on, with its cached and reference-point forms.
+//!
+//! Contract of `orient4(a, b, c, d) = sign det [a; b; c; d]`:
+//! 1. antisymmetric: swapping two arguments reverses the sign; an even permutation keeps it;
+//! 2. invariant under positive scaling of any row (so `h_i` may stand for `(P_i*, 1)`);
+//! 3. `Zero` iff the four rows are linearly dependent (four dual points coplanar, four planes
+//!    through one point);
+//! 4. for a triangle `a, b, c` of dual points that is counter-clockwise seen from outside the
+//!    hull (its normal `(b - a) x (c - a)` points outwards), `Negative` means that `d` lies
+//!    strictly beyond the triangle's plane (outside), `Positive` strictly beneath it:
+//!    `det [(a,1); (b,1); (c,1); (d,1)] = -det [b - a; c - a; d - a]`.
+
+use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
+use super::{count_exact, gamma, Counter, Row, Sign};
+use rug::Integer;
+
+/// Absolute guard for underflow: a product that underflows is off by at most 2^-1075, and such
+/// an error passes through at most two further products with factors of magnitude <= 8
+/// (entries <= 2), so 2^-1000 is far above any accumulated underflow error.
+const UNDERFLOW_GUARD: f64 = 9.332636185032189e-302; // 2^-1000
+
+// Error bound of `orient4_filter`. Each of the 24 monomials `a_i b_j c_k d_l` is rounded by one
+// product and one difference inside each 2x2 minor (2 + 2), the product of the two minors (1),
+// and at most 5 additions: at most 10 relative roundings, so the computed determinant is within
+// gamma(10) * perm of the exact one, where perm is the same sum of absolute values; the computed
+// perm (all terms non-negative) undercuts the exact one by at most the factor (1 - gamma(10)).
+const ORIENT4_BOUND: f64 = gamma(10) / (1.0 - gamma(10)) * 1.0001;
+
+/// The filter stage of [`orient4`]: `Some(sign)` when the f64 evaluation is certain.
+#[inline]
+pub fn orient4_filter(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
+    let m01 = a[0] * b[1] - a[1] * b[0];
+    let m02 = a[0] * b[2] - a[2] * b[0];
+    let m03 = a[0] * b[3] - a[3] * b[0];
+    let m12 = a[1] * b[2] - a[2] * b[1];
+    let m13 = a[1] * b[3] - a[3] * b[1];
+    let m23 = a[2] * b[3] - a[3] * b[2];
+    let n01 = c[0] * d[1] - c[1] * d[0];
+    let n02 = c[0] * d[2] - c[2] * d[0];
+    let n03 = c[0] * d[3] - c[3] * d[0];
+    let n12 = c[1] * d[2] - c[2] * d[1];
+    let n13 = c[1] * d[3] - c[3] * d[1];
+    let n23 = c[2] * d[3] - c[3] * d[2];
+    let det = m01 * n23 - m02 * n13 + m03 * n12 + m12 * n03 - m13 * n02 + m23 * n01;
+
+    let p = |x: f64, y: f64, z: f64, w: f64| (x * y).abs() + (z * w).abs();
+    let pm01 = p(a[0], b[1], a[1], b[0]);
+    let pm02 = p(a[0], b[2], a[2], b[0]);
+    let pm03 = p(a[0], b[3], a[3], b[0]);
+    let pm12 = p(a[1], b[2], a[2], b[1]);
+    let pm13 = p(a[1], b[3], a[3], b[1]);
+    let pm23 = p(a[2], b[3], a[3], b[2]);
+    let pn01 = p(c[0], d[1], c[1], d[0]);
+    let pn02 = p(c[0], d[2], c[2], d[0]);
+    let pn03 = p(c[0], d[3], c[3], d[0]);
+    let pn12 = p(c[1], d[2], c[2], d[1]);
+    let pn13 = p(c[1], d[3], c[3], d[1]);
+    let pn23 = p(c[2], d[3], c[3], d[2]);
+    let perm = pm01 * pn23 + pm02 * pn13 + pm03 * pn12 + pm12 * pn03 + pm13 * pn02 + pm23 * pn01;
+    decide(det, ORIENT4_BOUND * perm + UNDERFLOW_GUARD)
+}
+
+/// The sign of `value` when it is farther from zero than `bound`.
+#[inline]
+fn decide(value: f64, bound: f64) -> Option<Sign> {
+    if value > bound {
+        Some(Sign::Positive)
+    } else if value < -bound {
+        Some(Sign::Negative)
+    } else {
+        None
+    }
+}
+
+/// The exact stage of [`orient4`].
+pub fn orient4_exact(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
+    let rows = integer_columns(&dyadic_rows(&[a, b, c, d]));
+    Sign::of(det4(&rows).cmp0() as i32)
+}
+
+/// `sign det [a; b; c; d]`, exactly. See the module documentation for its contract.
+#[inline]
+pub fn orient4(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
+    match orient4_filter(a, b, c, d) {
+        Some(sign) => sign,
+        None => {
+            count_exact(Counter::Orient4);
+            orient4_exact(a, b, c, d)
+        }
+    }
+}
+
+/// The cofactors of three fixed rows `a, b, c`, so that `orient4(a, b, c, d)` for many `d`
+/// costs a 4-term dot product in the filter. The exact stage still needs the rows themselves.
+#[derive(Clone, Copy, Debug)]
+pub struct Orient4Cache {
+    /// `det [a; b; c; y] = sum_j y_j cofactor[j]`.
+    cofactor: [f64; 4],
+    /// Error bound of the filter for any `y` with `|y_j| <= 2`.
+    bound: f64,
+}
+
+// Error bound of the cached filter. A cofactor is a 3x3 determinant evaluated as a row of c
+// against 2x2 minors of a and b: each monomial sees 2 roundings in the minor, 1 product and at
+// most 2 additions, so |cofactor~ - cofactor| <= gamma(5) perm_j. The dot product with y adds
+// gamma(4) sum |y_j cofactor~_j|. With |y_j| <= 2 the total is at most
+// 2 sum_j (gamma(4) |cofactor~_j| + gamma(5) perm~_j / (1 - gamma(5))).
+const COFACTOR_BOUND: f64 = gamma(5) / (1.0 - gamma(5)) * 1.0001;
+const DOT4_BOUND: f64 = gamma(4) * 1.0001;
+
+impl Orient4Cache {
+    pub fn new(a: &Row, b: &Row, c: &Row) -> Orient4Cache {
+        let (cofactor, perm) = cofactors(a, b, c);
+        let mut bound = 0.0;
+        for j in 0..4 {
+            bound += DOT4_BOUND * cofactor[j].abs() + COFACTOR_BOUND * perm[j];
+        }
+        Orient4Cache {
+            cofactor,
+            bound: 2.0 * bound * 1.0001 + UNDERFLOW_GUARD,
+        }
+    }
+
+    /// The filter stage for `orient4(a, b, c, d)`, where `a, b, c` built this cache.
+    #[inline]
+    pub fn orient4_filter(&self, d: &Row) -> Option<Sign> {
+        debug_assert!(d.iter().all(|x| x.abs() <= 2.0));
+        let k = &self.cofactor;
+        decide(
+            d[0] * k[0] + d[1] * k[1] + d[2] * k[2] + d[3] * k[3],
+            self.bound,
+        )
+    }
+
+    /// `orient4(a, b, c, d)`, exactly; `a, b, c` must be the rows that built this cache.
+    #[inline]
+    pub fn orient4(&self, a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
+        match self.orient4_filter(d) {
+            Some(sign) => sign,
+            None => orient4(a, b, c, d),
+        }
+    }
+}
+
+/// Cofactors `k_j` with `det [a; b; c; y] = sum_j y_j k_j`, and the matching sums of absolute
+/// values of their monomials.
+fn cofactors(a: &Row, b: &Row, c: &Row) -> ([f64; 4], [f64; 4]) {
+    // 2x2 minors of rows a, b on column pairs (j, k), and their absolute sums.
+    let m = |j: usize, k: usize| a[j] * b[k] - a[k] * b[j];
+    let pm = |j: usize, k: usize| (a[j] * b[k]).abs() + (a[k] * b[j]).abs();
+    // det3 of rows a, b, c on columns (p, q, r), expanded along c.
+    let d3 = |p: usize, q: usize, r: usize| c[p] * m(q, r) - c[q] * m(p, r) + c[r] * m(p, q);
+    let p3 = |p: usize, q: usize, r: usize| {
+        c[p].abs() * pm(q, r) + c[q].abs() * pm(p, r) + c[r].abs() * pm(p, q)
+    };
+    // Expansion of det [a; b; c; y] along its last row: k_j = (-1)^(3 + j) det3(minor without j).
+    (
+        [-d3(1, 2, 3), d3(0, 2, 3), -d3(0, 1, 3), d3(0, 1, 2)],
+        [p3(1, 2, 3), p3(0, 2, 3), p3(0, 1, 3), p3(0, 1, 2)],
+    )
+}
+
+/// Whether the rows `a, b, c` are linearly dependent (all four 3x3 minors vanish): three dual
+/// points on one line, or three planes through one line. Exact.
+pub fn orient3_minors_vanish(a: &Row, b: &Row, c: &Row) -> bool {
+    let (cofactor, perm) = cofactors(a, b, c);
+    let bound = |j: usize| COFACTOR_BOUND * perm[j] + UNDERFLOW_GUARD;
+    if (0..4).any(|j| cofactor[j].abs() > bound(j)) {
+        return false;
+    }
+    count_exact(Counter::Other);
+    let rows = integer_columns(&dyadic_rows(&[a, b, c]));
+    let column_sets = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+    column_sets.iter().all(|cols| {
+        let m: [[Integer; 3]; 3] = std::array::from_fn(|i| cols.map(|j| rows[i][j].clone()));
+        super::exact::det3(&m).cmp0() == std::cmp::Ordering::Equal
+    })
+}
+
+/// A point strictly inside the convex hull of dual points, fixed for a whole construction:
+/// the centroid `v` of four affinely independent dual points `P_k*`, as the homogeneous row
+/// `v_h = sum_k h_k / t_k = (sum_k P_k*, 4)`.
+///
+/// [`InteriorReference::orient`] is `sign det [a; b; v_h; d]`. For a hull edge `a -> b` of a
+/// counter-clockwise (from outside) triangle `a, b, c`, the triangle's own third corner gives
+/// `Negative`; `Positive` means `d` lies across the plane through `v`, `a` and `b`, beyond that
+/// edge as seen from `v`. In the primal (half-space) picture the same number is the sign of
+/// the change of the linear function `y . (P_d* - v)` along the polytope edge on planes `a` and
+/// `b` (see `papers/NOTES.md`).
+#[derive(Clone, Debug)]
+pub struct InteriorReference {
+    /// `v_h` rounded to f64.
+    approx: Row,
+    /// Bound on `|approx_j - v_h_j|`.
+    error: Row,
+    /// The four rows that define it (the exact stage rebuilds `v_h` from them).
+    rows: [Row; 4],
+}
+
+// v_h_j = sum_k h_kj / t_k: each quotient is rounded once and the sum of four adds three
+// roundings, so |approx_j - v_h_j| <= gamma(4) sum_k |h_kj / t_k| (computed values, inflated).
+const REFERENCE_SUM_BOUND: f64 = gamma(4) / (1.0 - gamma(4)) * 1.0001;
+
+// Each dual point may be as far as 1 / t >= 1 / cos(largest f64 below pi/2) ~ 1.6e16 from the
+// origin, so reference entries reach ~7e16: the underflow guard scales accordingly.
+const REFERENCE_UNDERFLOW_GUARD: f64 = 1e-280;
+
+impl InteriorReference {
+    /// The centroid of the dual points of the planes `rows` (each with `t > 0`). The caller
+    /// must have checked `orient4(rows) != Zero`, which makes the centroid strictly interior.
+    pub fn new(rows: [Row; 4]) -> InteriorReference {
+        let mut approx = [0.0; 4];
+        let mut error = [0.0; 4];
+        for row in &rows {
+            debug_assert!(row[3] > 0.0);
+            for j in 0..4 {
+                let q = row[j] / row[3];
+                approx[j] += q;
+                error[j] += q.abs();
+            }
+        }
+        for e in &mut error {
+            *e *= REFERENCE_SUM_BOUND;
+        }
+        InteriorReference {
+            approx,
+            error,
+            rows,
+        }
+    }
+
+    /// The filter stage of [`InteriorReference::orient`].
+    pub fn orient_filter(&self, a: &Row, b: &Row, d: &Row) -> Option<Sign> {
+        // det [a; b; v; d] = -det [a; b; d; v] = -sum_j v_j k_j with k the cofactors of a, b, d.
+        let (k, perm) = cofactors(a, b, d);
+        let v = &self.approx;
+        let det = -(v[0] * k[0] + v[1] * k[1] + v[2] * k[2] + v[3] * k[3]);
+        let mut bound = 0.0;
+        for j in 0..4 {
+            let cofactor_error = COFACTOR_BOUND * perm[j];
+            bound += v[j].abs() * (DOT4_BOUND * k[j].abs() + cofactor_error)
+                + self.error[j] * (k[j].abs() + cofactor_error);
+        }
+        decide(det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD)
+    }
+
+    /// The exact stage of [`InteriorReference::orient`].
+    pub fn orient_exact(&self, a: &Row, b: &Row, d: &Row) -> Sign {
+        // v_h * prod_k t_k = sum_k (prod_{l != k} t_l) h_k is dyadic; the positive factor
+        // prod_k t_k changes no sign.
+        let t: Vec<Dyadic> = self.rows.iter().map(|r| Dyadic::from_f64(r[3])).collect();
+        let mut scaled: [Dyadic; 4] = std::array::from_fn(|_| Dyadic::from_f64(0.0));
+        for (k, row) in self.rows.iter().enumerate() {
+            let mut weight = Dyadic::from_f64(1.0);
+            for (l, tl) in t.iter().enumerate() {
+                if l != k {
+                    weight = weight.mul(tl);
+                }
+            }
+            for j in 0..4 {
+                scaled[j] = scaled[j].add(&weight.mul(&Dyadic::from_f64(row[j])));
+            }
+        }
+        let mut matrix = dyadic_rows(&[a, b, a, d]);
+        matrix[2] = scaled;
+        let rows = integer_columns(&matrix);
+        Sign::of(det4(&rows).cmp0() as i32)
+    }
+
+    /// `sign det [a; b; v_h; d]`, exactly (see the type's documentation for its meaning).
+    /// Entries of `a, b, d` must be finite with magnitude at most 2.
+    pub fn orient(&self, a: &Row, b: &Row, d: &Row) -> Sign {
+        match self.orient_filter(a, b, d) {
+            Some(sign) => sign,
+            None => {
+                count_exact(Counter::Reference);
+                self.orient_exact(a, b, d)
+            }
+        }
+    }
+}
