@@ -1,0 +1,255 @@
+//! The builder's orientation logic, on hand-made dual complexes: every complex below is written
+//! out by hand, its orientation confirmed with `orient4`, fed to `diagram::build`, and the
+//! diagram checked by `validate` and against the expected cells, vertices and areas.
+
+mod common;
+
+use common::{cap, cube, maximisers};
+use spherical_laguerre::diagram::{build, compare, Difference, DualComplex, FacetComplex};
+use spherical_laguerre::planes::Planes;
+use spherical_laguerre::predicates::{orient4, Row, Sign};
+use spherical_laguerre::{Cap, Diagram, Method};
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+fn planes(caps: &[Cap]) -> Planes {
+    Planes::new(caps)
+}
+
+fn built(caps: &[Cap], complex: DualComplex) -> Diagram {
+    let diagram = build(planes(caps), complex, Method::Hull);
+    if let Err(violations) = diagram.validate() {
+        let lines: Vec<String> = violations.iter().map(|v| v.to_string()).collect();
+        panic!("invalid diagram:\n  {}", lines.join("\n  "));
+    }
+    diagram
+}
+
+/// A facet complex from faces listed counter-clockwise from outside; `across` is derived by
+/// matching each edge with its reverse in another face.
+fn facet_complex(faces: &[&[u32]]) -> FacetComplex {
+    let mut face_of_edge = HashMap::new();
+    for (f, face) in faces.iter().enumerate() {
+        for k in 0..face.len() {
+            face_of_edge.insert((face[k], face[(k + 1) % face.len()]), f as u32);
+        }
+    }
+    let mut complex = FacetComplex::new();
+    for face in faces {
+        let across: Vec<u32> = (0..face.len())
+            .map(|k| face_of_edge[&(face[(k + 1) % face.len()], face[k])])
+            .collect();
+        complex.push_facet(face, &across);
+    }
+    complex
+}
+
+/// Confirm by `orient4` that every face is counter-clockwise seen from outside: every other
+/// dual point is strictly beneath the plane of its first three corners, and the remaining
+/// corners are on it.
+fn assert_outward(rows: &[Row], faces: &[&[u32]]) {
+    for face in faces {
+        let (a, b, c) = (face[0] as usize, face[1] as usize, face[2] as usize);
+        for d in 0..rows.len() as u32 {
+            let expected = if face.contains(&d) {
+                Sign::Zero
+            } else {
+                Sign::Positive
+            };
+            assert_eq!(
+                orient4(&rows[a], &rows[b], &rows[c], &rows[d as usize]),
+                expected,
+                "face {face:?}, point {d}"
+            );
+        }
+    }
+}
+
+fn tetrahedron_caps() -> Vec<Cap> {
+    [
+        [1.0, 1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+    ]
+    .into_iter()
+    .map(|c| cap(c, 0.1))
+    .collect()
+}
+
+/// The faces of the regular tetrahedron on points 0..4, worked out by hand (see the test).
+const TETRAHEDRON: [&[u32]; 4] = [&[0, 1, 2], &[0, 3, 1], &[0, 2, 3], &[1, 3, 2]];
+
+#[test]
+fn point_is_the_whole_sphere() {
+    let caps = [cap([0.3, 0.1, 0.9], 0.2)];
+    let d = built(&caps, DualComplex::Point { generator: 0 });
+    let cell = d.cell(0).unwrap();
+    assert!(cell.vertices.is_empty() && d.edges().is_empty() && d.vertices().is_empty());
+    assert!((cell.area - 4.0 * PI).abs() < 1e-12);
+}
+
+#[test]
+fn point_with_duplicates_reports_them() {
+    let c = cap([0.3, 0.1, 0.9], 0.2);
+    let d = built(&[c, c, c], DualComplex::Point { generator: 0 });
+    assert_eq!(d.duplicates(), vec![[1, 0], [2, 0]]);
+    assert!(d.cell(1).is_none() && d.cell(2).is_none());
+}
+
+#[test]
+fn segment_cells_list_each_other_as_neighbours() {
+    let caps = [cap([0.0, 0.0, 1.0], 0.2), cap([1.0, 0.0, 0.0], 0.4)];
+    let d = built(&caps, DualComplex::Segment { ends: [0, 1] });
+    assert_eq!(d.edges().len(), 1);
+    assert_eq!(d.edges()[0].vertices, None);
+    assert_eq!(d.neighbors(0), &[1]);
+    assert_eq!(d.neighbors(1), &[0]);
+    assert!((d.cell(0).unwrap().area - 2.0 * PI).abs() < 1e-12);
+}
+
+#[test]
+fn triangle_gives_three_lunes() {
+    // Equal caps on the equator at longitudes 0, 120, 240: counter-clockwise seen from +z.
+    let caps: Vec<Cap> = [0.0, 120.0, 240.0]
+        .into_iter()
+        .map(|lon| common::cap_lon_lat(lon, 0.0, 0.1))
+        .collect();
+    let p = planes(&caps);
+    let up: Row = [0.0, 0.0, 1.0, 0.0];
+    assert_eq!(orient4(p.row(0), p.row(1), p.row(2), &up), Sign::Negative);
+    let d = built(
+        &caps,
+        DualComplex::Polygon {
+            corners: vec![0, 1, 2],
+            axis: 2,
+        },
+    );
+    assert_eq!(d.vertices().len(), 2);
+    assert!((d.vertices()[0][2] - 1.0).abs() < 1e-12, "vertex 0 is +z");
+    assert_eq!(d.edges().len(), 3);
+    for i in 0..3 {
+        let cell = d.cell(i).unwrap();
+        assert!(
+            (cell.area - 4.0 * PI / 3.0).abs() < 1e-12,
+            "cell {i}: {}",
+            cell.area
+        );
+    }
+    // The lune of generator 0 is around longitude 0.
+    assert_eq!(maximisers(d.planes(), [1.0, 0.0, 0.0]), vec![0]);
+}
+
+#[test]
+fn tetrahedron_faces_are_counter_clockwise() {
+    let p = planes(&tetrahedron_caps());
+    assert_outward(p.rows(), &TETRAHEDRON);
+}
+
+#[test]
+fn tetrahedron_gives_four_triangles() {
+    let caps = tetrahedron_caps();
+    let d = built(&caps, DualComplex::Polytope(facet_complex(&TETRAHEDRON)));
+    assert_eq!(d.vertices().len(), 4);
+    assert_eq!(d.edges().len(), 6);
+    // Facet 0 (corners 0, 1, 2) has its outward normal towards (1, 1, -1).
+    let expected = 1.0 / 3f64.sqrt();
+    for (got, want) in d.vertices()[0].iter().zip([expected, expected, -expected]) {
+        assert!((got - want).abs() < 1e-12);
+    }
+    for i in 0..4u32 {
+        let cell = d.cell(i).unwrap();
+        assert!((cell.area - PI).abs() < 1e-12, "cell {i}: {}", cell.area);
+        let mut neighbours = cell.neighbors.to_vec();
+        neighbours.sort_unstable();
+        let others: Vec<u32> = (0..4).filter(|&j| j != i).collect();
+        assert_eq!(neighbours, others);
+        // The vertices of cell i are the facets with corner i.
+        let mut vertices = cell.vertices.to_vec();
+        vertices.sort_unstable();
+        let facets: Vec<u32> = (0..4)
+            .filter(|&f| TETRAHEDRON[f as usize].contains(&i))
+            .collect();
+        assert_eq!(vertices, facets);
+    }
+    // The edge between cells 0 and 1 joins the facets with corners 0 and 1 (0 and 1),
+    // counter-clockwise around cell 0.
+    let edge = d.edges()[0];
+    assert_eq!(edge.cells, [0, 1]);
+    assert_eq!(edge.vertices, Some([1, 0]));
+}
+
+#[test]
+fn cube_gives_six_vertices_of_degree_four() {
+    // common::cube numbers corner (x, y, z) as 4 [x > 0] + 2 [y > 0] + [z > 0].
+    let faces: [&[u32]; 6] = [
+        &[4, 6, 7, 5],
+        &[0, 1, 3, 2],
+        &[2, 3, 7, 6],
+        &[0, 4, 5, 1],
+        &[1, 5, 7, 3],
+        &[0, 2, 6, 4],
+    ];
+    let caps = cube(0.2);
+    assert_outward(planes(&caps).rows(), &faces);
+    let d = built(&caps, DualComplex::Polytope(facet_complex(&faces)));
+    assert_eq!(d.vertices().len(), 6);
+    assert_eq!(d.edges().len(), 12);
+    for around in d.vertex_cells() {
+        assert_eq!(around.len(), 4);
+    }
+    for i in 0..8 {
+        assert!((d.cell(i).unwrap().area - PI / 2.0).abs() < 1e-12);
+    }
+    assert!(
+        (d.vertices()[0][0] - 1.0).abs() < 1e-12,
+        "face +x is vertex +x"
+    );
+}
+
+#[test]
+fn interior_dual_point_is_an_empty_cell() {
+    // Concentric caps: dual points on one line; the middle one is inside the segment.
+    let caps: Vec<Cap> = [0.1, 0.5, 1.0]
+        .into_iter()
+        .map(|r| cap([0.0, 0.6, 0.8], r))
+        .collect();
+    let d = built(&caps, DualComplex::Segment { ends: [2, 0] });
+    assert!(d.cell(1).is_none());
+    assert_eq!(d.edges()[0].cells, [0, 2]);
+    // The biggest cap (row 2) owns the near hemisphere.
+    assert_eq!(maximisers(d.planes(), [0.0, 0.6, 0.8]), vec![2]);
+}
+
+#[test]
+fn compare_reports_each_kind_of_difference() {
+    let caps = [cap([0.0, 0.0, 1.0], 0.2), cap([1.0, 0.0, 0.0], 0.4)];
+    let segment = built(&caps, DualComplex::Segment { ends: [0, 1] });
+    let point = built(&caps, DualComplex::Point { generator: 0 });
+    assert!(compare(&segment, &segment).is_empty());
+    let differences = compare(&segment, &point);
+    assert!(differences.contains(&Difference::Emptiness {
+        generator: 1,
+        nonempty_in_a: true
+    }));
+    assert!(differences.contains(&Difference::Delaunay {
+        cells: [0, 1],
+        in_a: true
+    }));
+
+    let tetrahedron = built(
+        &tetrahedron_caps(),
+        DualComplex::Polytope(facet_complex(&TETRAHEDRON)),
+    );
+    assert_eq!(
+        compare(&tetrahedron, &segment),
+        vec![Difference::Len { a: 4, b: 2 }]
+    );
+    // The same tetrahedron with its facets numbered differently agrees.
+    let renumbered: [&[u32]; 4] = [&[1, 3, 2], &[2, 3, 0], &[3, 1, 0], &[1, 2, 0]];
+    let other = built(
+        &tetrahedron_caps(),
+        DualComplex::Polytope(facet_complex(&renumbered)),
+    );
+    assert!(compare(&tetrahedron, &other).is_empty());
+}

@@ -1,0 +1,259 @@
+//! The degenerate and small families of MATH.md section 5, with expectations worked out by
+//! hand, for both methods. Every diagram is validated (`common::build`) and checked against
+//! brute force. Ordered by size.
+
+mod common;
+
+use common::*;
+use spherical_laguerre::diagram::compare;
+use spherical_laguerre::{Cap, Diagram, Method};
+use std::f64::consts::PI;
+
+const METHODS: [Method; 2] = [Method::Clip, Method::Hull];
+
+/// Build with each method, validate, check brute force, and hand the diagram to `expect`.
+fn each_method(name: &str, caps: &[Cap], expect: impl Fn(&Diagram)) {
+    for method in METHODS {
+        let diagram = build(name, caps, method);
+        check_brute_force(name, &diagram, 1, 500, 1);
+        expect(&diagram);
+    }
+}
+
+fn degrees(diagram: &Diagram) -> Vec<usize> {
+    let mut d: Vec<usize> = diagram.vertex_cells().iter().map(Vec::len).collect();
+    d.sort_unstable();
+    d
+}
+
+fn area(diagram: &Diagram, i: u32) -> f64 {
+    diagram.cell(i).map_or(0.0, |c| c.area)
+}
+
+#[test]
+fn empty_input_is_an_error() {
+    for method in METHODS {
+        assert!(spherical_laguerre::diagram(&[], method).is_err());
+    }
+}
+
+#[test]
+fn one_cap_owns_the_sphere() {
+    each_method("one", &[cap([0.2, -0.4, 0.7], 0.3)], |d| {
+        assert_eq!(d.nonempty_count(), 1);
+        assert!(d.vertices().is_empty() && d.edges().is_empty());
+        assert!((area(d, 0) - 4.0 * PI).abs() < 1e-12);
+    });
+}
+
+#[test]
+fn two_caps_split_the_sphere_in_halves() {
+    let caps = [cap([0.0, 0.0, 1.0], 0.2), cap([1.0, 0.0, 0.0], 0.4)];
+    each_method("two", &caps, |d| {
+        assert_eq!(d.nonempty_count(), 2);
+        assert_eq!(d.edges().len(), 1);
+        assert_eq!(d.edges()[0].vertices, None);
+        assert!((area(d, 0) - 2.0 * PI).abs() < 1e-12);
+        assert!((area(d, 1) - 2.0 * PI).abs() < 1e-12);
+    });
+}
+
+#[test]
+fn two_equal_caps_are_two_cells() {
+    let caps = [cap([0.0, 0.0, 1.0], 0.2), cap([0.0, 0.0, 1.0], 0.2)];
+    each_method("two equal", &caps, |d| {
+        assert_eq!(d.nonempty_count(), 1);
+        assert_eq!(d.duplicates(), vec![[1, 0]]);
+    });
+}
+
+#[test]
+fn concentric_caps_bigger_owns_the_near_hemisphere() {
+    let centre = [0.2, 0.3, 0.9];
+    each_method("concentric", &concentric(centre, &[0.1, 0.7]), |d| {
+        assert_eq!(d.nonempty_count(), 2);
+        assert_eq!(maximisers(d.planes(), centre), vec![1]);
+        assert_eq!(maximisers(d.planes(), centre.map(|x| -x)), vec![0]);
+        // The bisector is the great circle at pi/2 from the centre.
+        let n = d.edge_normal(&d.edges()[0]);
+        let c = spherical_laguerre::cap::normalise(centre).unwrap();
+        assert!((dot(n, c).abs() - 1.0).abs() < 1e-12);
+    });
+}
+
+#[test]
+fn concentric_middle_caps_are_empty() {
+    let caps = concentric([0.2, 0.3, 0.9], &[0.1, 0.7, 0.3, 1.2]);
+    each_method("concentric four", &caps, |d| {
+        assert_eq!(d.nonempty_count(), 2);
+        assert!(d.cell(0).is_some() && d.cell(3).is_some());
+    });
+}
+
+#[test]
+fn antipodal_pair_is_two_hemispheres() {
+    each_method("antipodal pair", &antipodal_pairs(6, 1), |d| {
+        assert_eq!(d.nonempty_count(), 2);
+        assert_eq!(d.edges().len(), 1);
+    });
+}
+
+#[test]
+fn three_caps_are_three_lunes() {
+    let caps = [
+        cap([0.0, 0.0, 1.0], 0.2),
+        cap([1.0, 0.0, 0.0], 0.4),
+        cap([0.0, 1.0, 0.3], 0.1),
+    ];
+    each_method("three", &caps, |d| {
+        assert_eq!(d.nonempty_count(), 3);
+        assert_eq!(d.vertices().len(), 2);
+        assert_eq!(degrees(d), vec![3, 3]);
+        let (a, b) = (d.vertices()[0], d.vertices()[1]);
+        assert!(
+            (dot(a, b) + 1.0).abs() < 1e-12,
+            "the two vertices are antipodal"
+        );
+    });
+}
+
+#[test]
+fn four_caps_are_a_tetrahedron() {
+    let caps = [
+        cap([1.0, 1.0, 1.0], 0.1),
+        cap([1.0, -1.0, -1.0], 0.2),
+        cap([-1.0, 1.0, -1.0], 0.3),
+        cap([-1.0, -1.0, 1.0], 0.4),
+    ];
+    each_method("four", &caps, |d| {
+        assert_eq!(d.nonempty_count(), 4);
+        assert_eq!(degrees(d), vec![3; 4]);
+        assert_eq!(d.edges().len(), 6);
+    });
+}
+
+#[test]
+fn octahedron_has_eight_vertices_of_degree_three() {
+    each_method("octahedron", &octahedron(0.1), |d| {
+        assert_eq!(degrees(d), vec![3; 8]);
+        for i in 0..6 {
+            assert!((area(d, i) - 4.0 * PI / 6.0).abs() < 1e-9);
+        }
+    });
+}
+
+#[test]
+fn cube_has_six_vertices_of_degree_four() {
+    each_method("cube", &cube(0.1), |d| {
+        assert_eq!(degrees(d), vec![4; 6]);
+        assert_eq!(d.edges().len(), 12);
+        for i in 0..8 {
+            assert!((area(d, i) - PI / 2.0).abs() < 1e-9);
+        }
+    });
+}
+
+#[test]
+fn centres_on_a_great_circle_give_lunes() {
+    for (name, caps) in [
+        ("great circle equal", great_circle(1, 12, true)),
+        ("great circle varied", great_circle(2, 12, false)),
+        ("latitude ring", latitude_ring(0.05)),
+    ] {
+        each_method(name, &caps, |d| {
+            let k = d.nonempty_count();
+            assert!(k >= 3, "{name}: {k} cells");
+            assert_eq!(degrees(d), vec![k, k], "{name}");
+            assert_eq!(d.edges().len(), k, "{name}");
+        });
+    }
+}
+
+#[test]
+fn equal_caps_on_the_equator_all_own_lunes() {
+    each_method("great circle equal", &great_circle(1, 12, true), |d| {
+        assert_eq!(d.nonempty_count(), 12);
+    });
+}
+
+#[test]
+fn icosahedron_has_twenty_vertices_of_degree_three() {
+    each_method("icosahedron", &icosahedron(0.1), |d| {
+        assert_eq!(d.nonempty_count(), 12);
+        assert_eq!(degrees(d), vec![3; 20]);
+    });
+}
+
+#[test]
+fn dodecahedron_has_twenty_cells() {
+    // Rounding may tilt a pentagon's five dual points off one plane; then its degree-5 vertex
+    // splits into three of degree 3 (exactly, for the rounded input). Either way the degrees
+    // sum to twice the edges, and every degree is 3 or 5.
+    each_method("dodecahedron", &dodecahedron(0.1), |d| {
+        assert_eq!(d.nonempty_count(), 20);
+        let degrees = degrees(d);
+        assert!(degrees.iter().all(|&k| k == 3 || k == 5), "{degrees:?}");
+        assert_eq!(degrees.iter().sum::<usize>(), 2 * d.edges().len());
+    });
+}
+
+#[test]
+fn symmetric_grid_has_ten_vertices_of_degree_four() {
+    each_method("symmetric grid", &symmetric_grid(0.05), |d| {
+        assert_eq!(d.nonempty_count(), 12);
+        assert_eq!(degrees(d), vec![4; 10]);
+    });
+}
+
+#[test]
+fn latitude_longitude_grid_has_every_cell() {
+    let caps = grid(12, 15.0, 0.02);
+    each_method("grid", &caps, |d| {
+        assert_eq!(d.nonempty_count(), caps.len());
+    });
+}
+
+#[test]
+fn tiny_regions_keep_every_small_cap_accounted_for() {
+    for (name, size) in [("tiny region 1e-6", 1e-6), ("tiny region 1e-12", 1e-12)] {
+        let caps = tiny_region(3, 50, size);
+        let clip = build(name, &caps, Method::Clip);
+        let hull = build(name, &caps, Method::Hull);
+        let differences = compare(&clip, &hull);
+        assert!(differences.is_empty(), "{name}: {differences:?}");
+        assert!(clip.nonempty_count() >= 3, "{name}");
+        check_brute_force(name, &hull, 2, 500, 1);
+    }
+}
+
+#[test]
+fn duplicates_are_reported_and_empty() {
+    let caps = with_duplicates(11, 30);
+    each_method("duplicates", &caps, |d| {
+        let expected: Vec<[u32; 2]> = (0..10).map(|k| [30 + k, 3 * k]).collect();
+        assert_eq!(d.duplicates(), expected);
+        for [k, _] in expected {
+            assert!(d.cell(k).is_none());
+        }
+    });
+}
+
+#[test]
+fn equal_radii_give_the_voronoi_diagram_of_the_centres() {
+    let zero = random_caps(21, 300, Radii::Zero);
+    let equal: Vec<Cap> = zero.iter().map(|c| cap(c.centre(), 0.07)).collect();
+    for method in METHODS {
+        let a = build("radius zero", &zero, method);
+        let b = build("radius 0.07", &equal, method);
+        let differences = compare(&a, &b);
+        assert!(differences.is_empty(), "{differences:?}");
+        assert_eq!(a.nonempty_count(), 300);
+    }
+}
+
+#[test]
+fn caps_of_radius_zero_are_the_ordinary_voronoi_diagram() {
+    each_method("radius zero", &random_caps(7, 200, Radii::Zero), |d| {
+        assert_eq!(d.nonempty_count(), 200);
+    });
+}
