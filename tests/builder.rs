@@ -253,3 +253,61 @@ fn compare_reports_each_kind_of_difference() {
     );
     assert!(compare(&tetrahedron, &other).is_empty());
 }
+
+/// The hull of dual points in general position (no four coplanar), by testing every triple:
+/// O(n^4), an oracle independent of both algorithms for small inputs.
+fn naive_hull(planes: &Planes) -> Option<FacetComplex> {
+    let rows = planes.rows();
+    let n = rows.len() as u32;
+    let mut faces: Vec<Vec<u32>> = Vec::new();
+    for a in 0..n {
+        for b in a + 1..n {
+            for c in b + 1..n {
+                let signs: Vec<Sign> = (0..n)
+                    .filter(|d| ![a, b, c].contains(d))
+                    .map(|d| {
+                        orient4(
+                            &rows[a as usize],
+                            &rows[b as usize],
+                            &rows[c as usize],
+                            &rows[d as usize],
+                        )
+                    })
+                    .collect();
+                if signs.contains(&Sign::Zero) {
+                    return None;
+                }
+                if signs.iter().all(|&s| s == Sign::Positive) {
+                    faces.push(vec![a, b, c]);
+                } else if signs.iter().all(|&s| s == Sign::Negative) {
+                    faces.push(vec![a, c, b]);
+                }
+            }
+        }
+    }
+    let faces: Vec<&[u32]> = faces.iter().map(Vec::as_slice).collect();
+    Some(facet_complex(&faces))
+}
+
+#[test]
+fn naive_hulls_of_random_caps_pass_validation_and_brute_force() {
+    let mut built_count = 0;
+    for seed in 0..60 {
+        for radii in common::ALL_RADII {
+            let n = 5 + seed as usize % 10;
+            let caps = common::random_caps(seed, n, radii);
+            let Some(facets) = naive_hull(&planes(&caps)) else {
+                continue;
+            };
+            let d = built(&caps, DualComplex::Polytope(facets));
+            let name = format!("naive hull n {n} seed {seed} {radii:?}");
+            let checked = common::check_brute_force(&name, &d, seed, 300, 1);
+            assert!(checked > 300, "{name}: {checked} directions checked");
+            built_count += 1;
+        }
+    }
+    assert!(
+        built_count > 200,
+        "{built_count} inputs in general position"
+    );
+}

@@ -445,7 +445,7 @@ impl Diagram {
     fn check_geometry(&self, report: &mut Report) {
         for (v, p) in self.vertices.iter().enumerate() {
             let length = dot(*p, *p).sqrt();
-            if !length.is_finite() || (length - 1.0).abs() > UNIT_TOLERANCE {
+            if !at_most((length - 1.0).abs(), UNIT_TOLERANCE) {
                 report.vertex(v as u32, format!("length {length}, not 1"));
             }
         }
@@ -461,7 +461,7 @@ impl Diagram {
         }
         let tolerance =
             AREA_SUM_TOLERANCE + AREA_SUM_TOLERANCE_PER_CELL * self.nonempty_count() as f64;
-        if !((total - 4.0 * PI).abs() <= tolerance) {
+        if !at_most((total - 4.0 * PI).abs(), tolerance) {
             report.global(format!("cell areas sum to {total}, not 4 pi"));
         }
 
@@ -477,7 +477,7 @@ impl Diagram {
             let (pa, pb) = (self.vertices[a as usize], self.vertices[b as usize]);
             for (v, p) in [(a, pa), (b, pb)] {
                 let off = dot(normal, p);
-                if !(off.abs() <= SIDE_TOLERANCE) {
+                if !at_most(off.abs(), SIDE_TOLERANCE) {
                     report.edge(
                         edge.cells,
                         format!("endpoint {v} is {off:e} off the bisector great circle"),
@@ -512,7 +512,7 @@ impl Diagram {
             });
             let next = self.vertices[cell.vertices[(k + 2) % m] as usize];
             let side = dot(inward, next);
-            if !(side >= -SIDE_TOLERANCE) {
+            if !at_most(-side, SIDE_TOLERANCE) {
                 report.cell(
                     i,
                     format!(
@@ -535,6 +535,11 @@ fn report_unexpected_edge(stored: &Edge, report: &mut Report) {
     report.edge(stored.cells, problem.into());
 }
 
+/// `value <= bound`, false for NaN (so a NaN is always reported).
+fn at_most(value: f64, bound: f64) -> bool {
+    value <= bound
+}
+
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -545,4 +550,120 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cap::{Cap, RadiusUnit};
+    use crate::diagram::{build, DualComplex, FacetComplex, Method};
+    use crate::planes::Planes;
+
+    /// The regular tetrahedron's diagram (faces worked out in `tests/builder.rs`).
+    fn tetrahedron() -> Diagram {
+        let caps: Vec<Cap> = [
+            [1.0, 1.0, 1.0],
+            [1.0, -1.0, -1.0],
+            [-1.0, 1.0, -1.0],
+            [-1.0, -1.0, 1.0],
+        ]
+        .into_iter()
+        .map(|c| Cap::from_vector(c, 0.1, RadiusUnit::Radians).unwrap())
+        .collect();
+        let mut facets = FacetComplex::new();
+        facets.push_facet(&[0, 1, 2], &[1, 3, 2]);
+        facets.push_facet(&[0, 3, 1], &[2, 3, 0]);
+        facets.push_facet(&[0, 2, 3], &[0, 3, 1]);
+        facets.push_facet(&[1, 3, 2], &[1, 2, 0]);
+        build(
+            Planes::new(&caps),
+            DualComplex::Polytope(facets),
+            Method::Hull,
+        )
+    }
+
+    fn violations(diagram: &Diagram) -> Vec<String> {
+        match diagram.validate() {
+            Ok(()) => Vec::new(),
+            Err(list) => list.iter().map(|v| v.to_string()).collect(),
+        }
+    }
+
+    fn reports(diagram: &Diagram, needle: &str) {
+        let found = violations(diagram);
+        assert!(
+            found.iter().any(|v| v.contains(needle)),
+            "expected a violation containing {needle:?}, got {found:?}"
+        );
+    }
+
+    #[test]
+    fn the_tetrahedron_is_valid() {
+        assert_eq!(violations(&tetrahedron()), Vec::<String>::new());
+    }
+
+    #[test]
+    fn swapped_neighbours_break_symmetry() {
+        let mut d = tetrahedron();
+        d.cell_neighbors.swap(0, 1);
+        reports(&d, "cell 0 sees endpoints");
+    }
+
+    #[test]
+    fn a_missing_edge_is_reported() {
+        let mut d = tetrahedron();
+        d.edges.remove(2);
+        reports(&d, "not stored");
+    }
+
+    #[test]
+    fn unsorted_edges_are_reported() {
+        let mut d = tetrahedron();
+        d.edges.swap(0, 1);
+        reports(&d, "not sorted");
+    }
+
+    #[test]
+    fn a_reversed_cell_is_reported() {
+        let mut d = tetrahedron();
+        let range = d.cell_offsets[0] as usize..d.cell_offsets[1] as usize;
+        d.cell_vertices[range].reverse();
+        reports(&d, "cell 0");
+    }
+
+    #[test]
+    fn bad_areas_are_reported() {
+        let mut d = tetrahedron();
+        d.cell_area[1] = -d.cell_area[1];
+        reports(&d, "cell 1: area");
+        reports(&d, "sum to");
+        d.cell_area[1] = f64::NAN;
+        reports(&d, "cell 1: area NaN");
+    }
+
+    #[test]
+    fn a_moved_vertex_is_reported() {
+        let mut d = tetrahedron();
+        d.vertices[2] = d.vertices[2].map(|x| x * 1.01);
+        reports(&d, "vertex 2: length");
+        d.vertices[2] = d.vertices[3];
+        reports(&d, "off the bisector");
+    }
+
+    #[test]
+    fn an_empty_neighbour_is_reported() {
+        let mut d = tetrahedron();
+        d.nonempty[3] = false;
+        reports(&d, "empty but has vertices");
+    }
+
+    #[test]
+    fn an_out_of_range_index_stops_the_checks() {
+        let mut d = tetrahedron();
+        d.cell_vertices[0] = 99;
+        assert_eq!(
+            violations(&d),
+            vec!["cell 0: vertex 99 out of range (4)".to_string()]
+        );
+    }
 }
