@@ -6,9 +6,8 @@
 //! combinatorial is already decided there, the builder only orders, numbers and measures.
 
 use super::{Diagram, Edge, Method};
-use crate::cap::normalise;
 use crate::planes::Planes;
-use crate::predicates::Row;
+use crate::predicates::{plane_normal, Row};
 use std::f64::consts::PI;
 
 /// The face structure of the convex hull of the distinct dual points, as an algorithm found it.
@@ -75,6 +74,7 @@ pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
         vertices: Vec::new(),
         cell_offsets: Vec::new(),
         cell_vertices: Vec::new(),
+        neighbor_offsets: Vec::new(),
         cell_neighbors: Vec::new(),
         cell_area: vec![0.0; n],
         nonempty: vec![false; n],
@@ -137,6 +137,8 @@ impl Diagram {
         let n = self.nonempty.len();
         self.cell_offsets = Vec::with_capacity(n + 1);
         self.cell_offsets.push(0);
+        self.neighbor_offsets = Vec::with_capacity(n + 1);
+        self.neighbor_offsets.push(0);
         let mut next = cells.into_iter().peekable();
         for i in 0..n as u32 {
             if let Some((_, vertices, neighbors)) = next.next_if(|c| c.0 == i) {
@@ -145,6 +147,7 @@ impl Diagram {
                 self.nonempty[i as usize] = true;
             }
             self.cell_offsets.push(self.cell_vertices.len() as u32);
+            self.neighbor_offsets.push(self.cell_neighbors.len() as u32);
         }
     }
 }
@@ -155,18 +158,16 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32], axis: usize) {
         .iter()
         .map(|&g| dual_point(diagram.plane(g)))
         .collect();
-    // Newell's normal of the polygon, oriented by the exact orientation given with the corners.
-    let mut normal = [0.0; 3];
-    for k in 0..points.len() {
-        let c = cross(points[k], points[(k + 1) % points.len()]);
-        normal = [normal[0] + c[0], normal[1] + c[1], normal[2] + c[2]];
-    }
-    let mut normal = normalise(normal).unwrap_or([0.0, 0.0, 1.0]);
+    // The polygon's normal from three of its corners, turned to the side of +e_axis from which
+    // the corners are known (exactly) to run counter-clockwise.
+    let m = corners.len();
+    let corner = |k: usize| diagram.plane(corners[k]);
+    let mut normal = plane_normal(corner(0), corner(m / 3), corner((2 * m) / 3))
+        .expect("bug: a polygon's corners are collinear");
     if normal[axis] < 0.0 {
         normal = normal.map(|x| -x);
     }
     diagram.vertices = vec![normal, normal.map(|x| -x)];
-    let m = corners.len();
     let mut cells = Vec::with_capacity(m);
     for k in 0..m {
         let (p, i, q) = (corners[(k + m - 1) % m], corners[k], corners[(k + 1) % m]);
@@ -282,14 +283,14 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
             .cell_offsets
             .push(diagram.cell_vertices.len() as u32);
     }
+    diagram.neighbor_offsets = diagram.cell_offsets.clone();
 }
 
 /// The outward unit normal of facet `f`, from three corners spread around it.
 fn facet_normal(diagram: &Diagram, facets: &FacetComplex, f: u32) -> [f64; 3] {
     let range = facets.range(f);
     let m = range.len();
-    let corner = |k: usize| dual_point(diagram.plane(facets.corners[range.start + k]));
-    let (a, b, c) = (corner(0), corner(m / 3), corner((2 * m) / 3));
-    let normal = cross(sub(b, a), sub(c, a));
-    normalise(normal).unwrap_or([0.0, 0.0, 1.0])
+    let corner = |k: usize| diagram.plane(facets.corners[range.start + k]);
+    plane_normal(corner(0), corner(m / 3), corner((2 * m) / 3))
+        .expect("bug: a facet's corners are collinear")
 }

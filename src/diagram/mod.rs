@@ -73,6 +73,9 @@ pub struct Diagram {
     /// Cell `i` owns `cell_vertices[cell_offsets[i]..cell_offsets[i + 1]]`.
     cell_offsets: Vec<u32>,
     cell_vertices: Vec<u32>,
+    /// Cell `i` owns `cell_neighbors[neighbor_offsets[i]..neighbor_offsets[i + 1]]`: the same
+    /// ranges as `cell_offsets`, except for a hemisphere (no vertex, one neighbour).
+    neighbor_offsets: Vec<u32>,
     cell_neighbors: Vec<u32>,
     cell_area: Vec<f64>,
     nonempty: Vec<bool>,
@@ -116,8 +119,8 @@ impl Diagram {
         }
         let range = self.cell_offsets[i] as usize..self.cell_offsets[i + 1] as usize;
         Some(Cell {
-            vertices: &self.cell_vertices[range.clone()],
-            neighbors: &self.cell_neighbors[range],
+            vertices: &self.cell_vertices[range],
+            neighbors: self.neighbors(i as u32),
             area: self.cell_area[i],
         })
     }
@@ -125,7 +128,8 @@ impl Diagram {
     /// The generators whose cells share an edge with cell `i` (empty slice for empty cells).
     pub fn neighbors(&self, i: u32) -> &[u32] {
         let i = i as usize;
-        &self.cell_neighbors[self.cell_offsets[i] as usize..self.cell_offsets[i + 1] as usize]
+        &self.cell_neighbors
+            [self.neighbor_offsets[i] as usize..self.neighbor_offsets[i + 1] as usize]
     }
 
     /// Number of non-empty cells.

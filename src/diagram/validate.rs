@@ -180,22 +180,21 @@ impl Diagram {
                 self.cell_area.len()
             ));
         }
-        if self.cell_vertices.len() != self.cell_neighbors.len() {
-            report.storage(format!(
-                "{} cell vertex entries but {} cell neighbour entries (the offsets index both)",
-                self.cell_vertices.len(),
-                self.cell_neighbors.len()
-            ));
-        }
-        if self.cell_offsets.len() != n + 1
-            || self.cell_offsets.first() != Some(&0)
-            || self.cell_offsets.last().map(|&o| o as usize) != Some(self.cell_vertices.len())
-            || self.cell_offsets.windows(2).any(|w| w[0] > w[1])
+        let offsets_fit = |offsets: &[u32], len: usize| {
+            offsets.len() == n + 1
+                && offsets.first() == Some(&0)
+                && offsets.last().map(|&o| o as usize) == Some(len)
+                && offsets.windows(2).all(|w| w[0] <= w[1])
+        };
+        if !offsets_fit(&self.cell_offsets, self.cell_vertices.len())
+            || !offsets_fit(&self.neighbor_offsets, self.cell_neighbors.len())
         {
             report.storage(format!(
-                "cell offsets are not {} non-decreasing values from 0 to {}",
+                "cell or neighbour offsets are not {} non-decreasing values from 0 to the \
+                 number of entries ({} vertex entries, {} neighbour entries)",
                 n + 1,
-                self.cell_vertices.len()
+                self.cell_vertices.len(),
+                self.cell_neighbors.len()
             ));
             return;
         }
@@ -212,7 +211,12 @@ impl Diagram {
                     );
                 }
             }
-            for &j in self.cell_neighbors.get(range).unwrap_or(&[]) {
+            let neighbor_range =
+                self.neighbor_offsets[i] as usize..self.neighbor_offsets[i + 1] as usize;
+            if !self.nonempty[i] && !neighbor_range.is_empty() {
+                report.cell(i as u32, "empty but has neighbours".into());
+            }
+            for &j in &self.cell_neighbors[neighbor_range] {
                 if j as usize >= n {
                     report.cell(i as u32, format!("neighbour {j} out of range ({n})"));
                 }

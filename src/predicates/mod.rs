@@ -21,7 +21,8 @@ mod orient;
 mod proximity;
 
 pub use orient::{
-    orient3_minors_vanish, orient4, orient4_exact, orient4_filter, InteriorReference, Orient4Cache,
+    orient3_minors_vanish, orient4, orient4_exact, orient4_filter, plane_normal, InteriorReference,
+    Orient4Cache,
 };
 pub use proximity::{
     compare_proximity, compare_proximity_exact, compare_proximity_filter, proportional,

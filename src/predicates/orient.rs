@@ -280,3 +280,52 @@ impl InteriorReference {
         }
     }
 }
+
+/// The outward unit normal of the plane through the dual points of the rows `a, b, c`
+/// (oriented so that `a, b, c` run counter-clockwise seen from the side it points to): the
+/// direction of the Voronoi vertex where the cells of `a, b, c` meet. Not a predicate but a
+/// rounded construction: when the f64 cofactors are not accurate to about 2^-40 relative (dual
+/// points very close together, as for caps in a tiny region), they are recomputed exactly.
+/// `None` when the three dual points are collinear.
+pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
+    // For y beyond the plane, det [a; b; c; y] = y . k < 0, so the outward normal is -k_xyz.
+    let (k, perm) = cofactors(a, b, c);
+    let largest = k[..3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let error = (0..3).fold(0.0f64, |m, j| m.max(COFACTOR_BOUND * perm[j]));
+    let normal = if error <= largest * 9.094947017729282e-13 && largest > UNDERFLOW_GUARD {
+        [-k[0], -k[1], -k[2]]
+    } else {
+        count_exact(Counter::Other);
+        exact_normal(a, b, c)?
+    };
+    let norm = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
+    Some(normal.map(|x| x / norm))
+}
+
+/// `-k_xyz` evaluated exactly (one common power-of-two scale for all columns keeps the
+/// direction) and rounded, scaled to magnitude about 2^60.
+fn exact_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
+    let rows = dyadic_rows(&[a, b, c]);
+    let base = rows
+        .iter()
+        .flatten()
+        .filter(|d| !d.is_zero())
+        .map(|d| d.exponent)
+        .min()?;
+    let m: Vec<[Integer; 4]> = rows
+        .iter()
+        .map(|row| std::array::from_fn(|j| row[j].shifted_to(base)))
+        .collect();
+    let minor = |cols: [usize; 3]| {
+        let sub: [[Integer; 3]; 3] = std::array::from_fn(|i| cols.map(|j| m[i][j].clone()));
+        super::exact::det3(&sub)
+    };
+    // -k = (det3(1,2,3), -det3(0,2,3), det3(0,1,3)).
+    let values = [minor([1, 2, 3]), -minor([0, 2, 3]), minor([0, 1, 3])];
+    let bits = values.iter().map(|v| v.significant_bits()).max()?;
+    if bits == 0 {
+        return None;
+    }
+    let shift = bits.saturating_sub(60);
+    Some(values.map(|v| Integer::from(v >> shift).to_f64()))
+}
