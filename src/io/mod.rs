@@ -1,1 +1,13 @@
-//! placeholder: the owner of this module replaces this file.
+//! Reading caps and query points from CSV, and writing diagrams as JSON.
+//!
+//! This is the boundary of the library: every value read here is validated once (through
+//! [`crate::Cap`]) and every problem is a typed [`InputError`] naming the data row, the file
+//! line and the column. Data rows are numbered from 0; the header, comment lines (starting
+//! with `#`) and blank lines do not count. These 0-based data rows are the generator indices
+//! used everywhere in the output.
+
+mod csv_input;
+mod json_output;
+
+pub use csv_input::{read_caps, read_points, CapTable, InputError, Problem};
+pub use json_output::{write_diagram_json, write_summary_json, Summary};

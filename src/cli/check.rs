@@ -1,0 +1,70 @@
+//! `slvd check`: both algorithms on one input, compared combinatorially.
+
+use super::{construct, print, Failure};
+use spherical_laguerre::diagram::compare;
+use spherical_laguerre::io::CapTable;
+use spherical_laguerre::predicates::ExactCounts;
+use spherical_laguerre::{Diagram, Method};
+use std::fmt::Write;
+use std::process::ExitCode;
+
+/// How many differences the report lists.
+const SHOWN_DIFFERENCES: usize = 10;
+
+/// Build with `clip` and with `hull`, print the sizes, exact fallbacks and times of each and
+/// whether they agree; exit 0 when they agree, 1 when they do not.
+pub(crate) fn run(file: &str, table: &CapTable) -> Result<ExitCode, Failure> {
+    let clip = construct(&table.caps, Method::Clip);
+    let hull = construct(&table.caps, Method::Hull);
+    let differences = compare(&clip.0, &hull.0);
+
+    let mut report = String::new();
+    let duplicates = clip.0.duplicates().len();
+    let _ = writeln!(
+        report,
+        "input: {file}: {} caps ({duplicates} duplicates)",
+        table.caps.len()
+    );
+    let _ = writeln!(
+        report,
+        "{:<6} {:>10} {:>10} {:>10} {:>16} {:>12}",
+        "method", "cells", "vertices", "edges", "exact fallbacks", "seconds"
+    );
+    for (diagram, fallbacks, seconds) in [&clip, &hull] {
+        line(&mut report, diagram, fallbacks, *seconds);
+    }
+    if differences.is_empty() {
+        let _ = writeln!(
+            report,
+            "agreement: yes (same non-empty cells, Delaunay edges, vertices and duplicates)"
+        );
+    } else {
+        let _ = writeln!(
+            report,
+            "agreement: NO, {} difference(s); the first:",
+            differences.len()
+        );
+        for difference in differences.iter().take(SHOWN_DIFFERENCES) {
+            let _ = writeln!(report, "  - {}", difference.0);
+        }
+    }
+    print(&report)?;
+    Ok(if differences.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn line(report: &mut String, diagram: &Diagram, fallbacks: &ExactCounts, seconds: f64) {
+    let _ = writeln!(
+        report,
+        "{:<6} {:>10} {:>10} {:>10} {:>16} {:>12.6}",
+        diagram.method().name(),
+        diagram.nonempty_count(),
+        diagram.vertices().len(),
+        diagram.edges().len(),
+        fallbacks.total(),
+        seconds
+    );
+}
