@@ -64,7 +64,7 @@ struct InputArgs {
     #[arg(long, value_enum, default_value = "deg")]
     radius_unit: UnitArg,
     /// Sphere radius for `--radius-unit km`.
-    #[arg(long, default_value_t = EARTH_RADIUS_KM)]
+    #[arg(long, default_value_t = EARTH_RADIUS_KM, allow_negative_numbers = true)]
     sphere_radius_km: f64,
 }
 
