@@ -79,13 +79,28 @@ fn vector<W: Write>(out: &mut W, v: [f64; 3]) -> io::Result<()> {
     out.write_all(b"]")
 }
 
+/// A decimal integer, without the formatting machinery (indices are most of the output).
+fn index<W: Write>(out: &mut W, mut i: u32) -> io::Result<()> {
+    let mut digits = [0u8; 10];
+    let mut start = digits.len();
+    loop {
+        start -= 1;
+        digits[start] = b'0' + (i % 10) as u8;
+        i /= 10;
+        if i == 0 {
+            break;
+        }
+    }
+    out.write_all(&digits[start..])
+}
+
 fn indices<W: Write>(out: &mut W, items: impl IntoIterator<Item = u32>) -> io::Result<()> {
     out.write_all(b"[")?;
     for (k, i) in items.into_iter().enumerate() {
         if k > 0 {
             out.write_all(b",")?;
         }
-        write!(out, "{i}")?;
+        index(out, i)?;
     }
     out.write_all(b"]")
 }
