@@ -327,5 +327,5 @@ fn exact_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
         return None;
     }
     let shift = bits.saturating_sub(60);
-    Some(values.map(|v| Integer::from(v >> shift).to_f64()))
+    Some(values.map(|v| (v >> shift).to_f64()))
 }
