@@ -45,7 +45,7 @@ pub(crate) fn run(file: &str, table: &CapTable) -> Result<ExitCode, Failure> {
             differences.len()
         );
         for difference in differences.iter().take(SHOWN_DIFFERENCES) {
-            let _ = writeln!(report, "  - {}", difference.0);
+            let _ = writeln!(report, "  - {difference}");
         }
     }
     print(&report)?;
