@@ -1,0 +1,410 @@
+//! One clip of the polytope by a half-space, as named stages.
+//!
+//! Clipping by plane `e` (the half-space `y . (P_e* - v) <= 1` in the shifted frame) sorts the
+//! vertices into three sides: `Out` (strictly cut off), `On` (on plane `e`) and `In` (kept):
+//! vertex `V` with consecutive planes `a, b, c` is `Out` iff `orient4(h_a, h_b, h_c, h_e)` is
+//! `Negative`. The stages:
+//!
+//! 1. [`Polytope::find_cut_vertex`]: a greedy ascent of `f(y) = y . (P_e* - v)` over the vertex
+//!    graph, from a vertex near the previous clip, stopping at the first `Out` vertex; a vertex
+//!    with no strictly increasing edge is the maximum of `f`, so if it is not `Out`, plane `e`
+//!    cuts nothing.
+//! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
+//!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
+//! 3. [`Polytope::trace_new_face`]: a walk around the boundary of the new face `e`. Its
+//!    vertices are the `On` vertices (every one of them lies on that boundary and has an `Out`
+//!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex.
+//! 4. [`Polytope::release_cut`]: the `Out` vertices and the half-edges no longer used go back
+//!    to the free lists.
+//! 5. [`Polytope::stitch`]: every boundary vertex keeps its run of half-edges towards `In`
+//!    neighbours and gains two half-edges on face `e`, linked to its neighbours along the
+//!    boundary. At an `On` vertex this drops every face whose angle lies on the cut side
+//!    (faces left with no `In` vertex disappear this way: their cells become empty), and an
+//!    existing edge lying in plane `e` is kept and relabelled as an edge of face `e`, so no
+//!    zero-length edge and no zero angle is ever made.
+
+use super::polytope::Polytope;
+use crate::predicates::{orient4, InteriorReference, Row, Sign};
+
+/// Where a vertex lies with respect to the clipping plane.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Side {
+    /// Strictly cut off.
+    Out = 1,
+    /// On the plane: kept, gains the new face.
+    On = 2,
+    /// Strictly kept.
+    In = 3,
+}
+
+/// What one clip did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Clip {
+    /// No vertex is cut off: the plane's cell is empty and the polytope is unchanged.
+    Missed,
+    /// The polytope changed; `vertex` lies on the new face.
+    Cut { vertex: u32 },
+}
+
+/// How the boundary walk of the new face arrives at its next vertex.
+#[derive(Clone, Copy, Debug)]
+enum Entry {
+    /// A new vertex on the edge of half-edge `h`, which leaves an `Out` vertex towards an `In`
+    /// one.
+    New { h: u32 },
+    /// The `On` vertex `vertex`; its run of half-edges towards `In` neighbours starts at
+    /// `kept_first`.
+    On { vertex: u32, kept_first: u32 },
+}
+
+impl Entry {
+    fn kept_first(self) -> u32 {
+        match self {
+            Entry::New { h } => h,
+            Entry::On { kept_first, .. } => kept_first,
+        }
+    }
+}
+
+/// One vertex of the new face's boundary (the boundary is listed in walk order).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Element {
+    /// The `On` vertex, or `None` for a vertex still to be made.
+    vertex: Option<u32>,
+    /// The run of kept half-edges `kept_first ..= kept_last` (one half-edge for a new vertex).
+    kept_first: u32,
+    kept_last: u32,
+    /// The plane after the kept run: the face shared with the next boundary vertex.
+    exit: u32,
+    /// An existing edge in plane `e` towards the next boundary vertex (`On` to `On`), reused.
+    exit_link: Option<u32>,
+}
+
+/// Reusable buffers of the clip stages.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Scratch {
+    generation: u64,
+    cut: Vec<u32>,
+    elements: Vec<Element>,
+    links: Vec<[u32; 2]>,
+}
+
+impl Polytope {
+    /// Clip by plane `e` (row index into `rows`), starting the search at vertex `start`.
+    pub(super) fn clip(
+        &mut self,
+        scratch: &mut Scratch,
+        rows: &[Row],
+        e: u32,
+        start: u32,
+        reference: &InteriorReference,
+    ) -> Clip {
+        scratch.generation += 1;
+        let Some(seed) = self.find_cut_vertex(scratch.generation, rows, e, start, reference) else {
+            return Clip::Missed;
+        };
+        self.classify_cut(scratch, rows, e, seed);
+        self.trace_new_face(scratch, rows, e);
+        self.release_cut(scratch);
+        let vertex = self.stitch(scratch, e);
+        Clip::Cut { vertex }
+    }
+
+    /// The side of vertex `v`, computed once per generation and stamped.
+    #[inline]
+    pub(super) fn side(&mut self, generation: u64, rows: &[Row], v: u32, e: u32) -> Side {
+        let stamp = self.stamp[v as usize];
+        if stamp >> 2 == generation {
+            return match stamp & 3 {
+                1 => Side::Out,
+                2 => Side::On,
+                _ => Side::In,
+            };
+        }
+        let side = self.side_uncached(rows, v, e);
+        self.stamp[v as usize] = generation << 2 | side as u64;
+        side
+    }
+
+    /// The side of vertex `v` from three of its consecutive planes.
+    pub(super) fn side_uncached(&self, rows: &[Row], v: u32, e: u32) -> Side {
+        let h0 = self.first[v as usize];
+        let h1 = self.next[h0 as usize];
+        let h2 = self.next[h1 as usize];
+        let row = |h: u32| &rows[self.start[h as usize] as usize];
+        match orient4(row(h0), row(h1), row(h2), &rows[e as usize]) {
+            Sign::Negative => Side::Out,
+            Sign::Zero => Side::On,
+            Sign::Positive => Side::In,
+        }
+    }
+
+    /// Stage 1: an `Out` vertex, found by ascending `f(y) = y . (P_e* - v)` from `start`, or
+    /// `None` when the maximum of `f` is not cut off (then nothing is).
+    ///
+    /// Along the edge of half-edge `h` (planes `a = start[h]`, `b = end(h)`) `f` increases
+    /// strictly iff `reference.orient(h_a, h_b, h_e)` is `Positive`. `f` increases strictly at
+    /// every move, so the walk cannot cycle.
+    pub(super) fn find_cut_vertex(
+        &mut self,
+        generation: u64,
+        rows: &[Row],
+        e: u32,
+        start: u32,
+        reference: &InteriorReference,
+    ) -> Option<u32> {
+        let target = &rows[e as usize];
+        let mut v = start;
+        'walk: loop {
+            if self.side(generation, rows, v, e) == Side::Out {
+                return Some(v);
+            }
+            for h in self.half_edges(v) {
+                let a = &rows[self.start[h as usize] as usize];
+                let b = &rows[self.end(h) as usize];
+                if reference.orient(a, b, target) == Sign::Positive {
+                    v = self.across(h);
+                    continue 'walk;
+                }
+            }
+            return None;
+        }
+    }
+
+    /// Stage 2: `scratch.cut` = every `Out` vertex (breadth-first from `seed`); every
+    /// neighbour of an `Out` vertex gets its side stamped.
+    fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) {
+        let generation = scratch.generation;
+        scratch.cut.clear();
+        scratch.cut.push(seed);
+        let mut i = 0;
+        while i < scratch.cut.len() {
+            let v = scratch.cut[i];
+            i += 1;
+            let mut h = self.first[v as usize];
+            loop {
+                let w = self.across(h);
+                if self.stamp[w as usize] >> 2 != generation
+                    && self.side(generation, rows, w, e) == Side::Out
+                {
+                    scratch.cut.push(w);
+                }
+                h = self.next[h as usize];
+                if h == self.first[v as usize] {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Stage 3: `scratch.elements` = the vertices of the new face's boundary, in order.
+    fn trace_new_face(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32) {
+        let generation = scratch.generation;
+        scratch.elements.clear();
+        let first_entry = self.first_boundary_entry(generation, rows, e, &scratch.cut);
+        let mut entry = first_entry;
+        loop {
+            let (element, following) = self.boundary_element(generation, rows, e, entry);
+            scratch.elements.push(element);
+            if following.kept_first() == first_entry.kept_first() {
+                break;
+            }
+            assert!(
+                scratch.elements.len() <= self.first.len(),
+                "bug: the boundary walk of a new face does not close"
+            );
+            entry = following;
+        }
+    }
+
+    /// A boundary vertex of the new face next to the cut set: a new vertex if some cut edge
+    /// leads to an `In` vertex, else an `On` neighbour entered at the start of its run of
+    /// half-edges towards `In` neighbours.
+    fn first_boundary_entry(
+        &mut self,
+        generation: u64,
+        rows: &[Row],
+        e: u32,
+        cut: &[u32],
+    ) -> Entry {
+        let mut on = None;
+        for &v in cut {
+            let first = self.first[v as usize];
+            let mut h = first;
+            loop {
+                let w = self.across(h);
+                match self.side(generation, rows, w, e) {
+                    Side::Out => {}
+                    Side::In => return Entry::New { h },
+                    Side::On => on = Some(w),
+                }
+                h = self.next[h as usize];
+                if h == first {
+                    break;
+                }
+            }
+        }
+        let vertex = on.expect("bug: a cut set with no kept neighbour");
+        let first = self.first[vertex as usize];
+        let mut previous_in = {
+            let last = self.half_edges(vertex).last().expect("bug: an empty cycle");
+            self.side(generation, rows, self.across(last), e) == Side::In
+        };
+        let mut h = first;
+        loop {
+            let is_in = self.side(generation, rows, self.across(h), e) == Side::In;
+            if is_in && !previous_in {
+                return Entry::On {
+                    vertex,
+                    kept_first: h,
+                };
+            }
+            previous_in = is_in;
+            h = self.next[h as usize];
+            assert_ne!(h, first, "bug: an On vertex with no In neighbour");
+        }
+    }
+
+    /// The boundary vertex reached by `entry`, and the entry of the one after it.
+    fn boundary_element(
+        &mut self,
+        generation: u64,
+        rows: &[Row],
+        e: u32,
+        entry: Entry,
+    ) -> (Element, Entry) {
+        match entry {
+            Entry::New { h } => {
+                let element = Element {
+                    vertex: None,
+                    kept_first: h,
+                    kept_last: h,
+                    exit: self.end(h),
+                    exit_link: None,
+                };
+                let following = self.walk_cut_face(generation, rows, e, self.next[h as usize]);
+                (element, following)
+            }
+            Entry::On { vertex, kept_first } => {
+                debug_assert_eq!(
+                    self.side(generation, rows, self.across(kept_first), e),
+                    Side::In
+                );
+                let mut kept_last = kept_first;
+                loop {
+                    let following = self.next[kept_last as usize];
+                    if self.side(generation, rows, self.across(following), e) != Side::In {
+                        break;
+                    }
+                    kept_last = following;
+                }
+                let out = self.next[kept_last as usize];
+                let neighbour = self.across(out);
+                let on_link = self.side(generation, rows, neighbour, e) == Side::On;
+                let element = Element {
+                    vertex: Some(vertex),
+                    kept_first,
+                    kept_last,
+                    exit: self.start[out as usize],
+                    exit_link: on_link.then_some(out),
+                };
+                let following = if on_link {
+                    Entry::On {
+                        vertex: neighbour,
+                        kept_first: self.next[(out ^ 1) as usize],
+                    }
+                } else {
+                    self.walk_cut_face(generation, rows, e, self.next[(out ^ 1) as usize])
+                };
+                (element, following)
+            }
+        }
+    }
+
+    /// From half-edge `h` of an `Out` vertex, starting at plane `g`, walk along face `g`
+    /// through `Out` vertices to the next boundary vertex of the new face (the other end of
+    /// the new edge on `g` and `e`).
+    fn walk_cut_face(&mut self, generation: u64, rows: &[Row], e: u32, mut h: u32) -> Entry {
+        loop {
+            let w = self.across(h);
+            match self.side(generation, rows, w, e) {
+                Side::Out => h = self.next[(h ^ 1) as usize],
+                Side::In => return Entry::New { h },
+                Side::On => {
+                    return Entry::On {
+                        vertex: w,
+                        kept_first: self.next[(h ^ 1) as usize],
+                    }
+                }
+            }
+        }
+    }
+
+    /// Stage 4: free the `Out` vertices and every half-edge pair with no kept use: pairs
+    /// inside the cut set and pairs from the cut set to `On` vertices. (Pairs towards `In`
+    /// vertices become the kept half-edges of new vertices.)
+    fn release_cut(&mut self, scratch: &Scratch) {
+        let generation = scratch.generation;
+        let side_of = |stamp: u64| {
+            debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");
+            stamp & 3
+        };
+        for &v in &scratch.cut {
+            let first = self.first[v as usize];
+            let mut h = first;
+            loop {
+                let w = self.across(h);
+                match side_of(self.stamp[w as usize]) {
+                    1 if h & 1 == 0 => self.free_pairs.push(h),
+                    2 => self.free_pairs.push(h & !1),
+                    _ => {}
+                }
+                h = self.next[h as usize];
+                if h == first {
+                    break;
+                }
+            }
+            self.first[v as usize] = super::polytope::FREE;
+            self.free_vertices.push(v);
+        }
+    }
+
+    /// Stage 5: link the boundary vertices into the new face `e`; returns one of them.
+    fn stitch(&mut self, scratch: &mut Scratch, e: u32) -> u32 {
+        let count = scratch.elements.len();
+        debug_assert!(count >= 3, "bug: a new face with fewer than 3 vertices");
+        // links[i] = [half-edge of element i towards element i + 1, its twin in element i + 1].
+        scratch.links.clear();
+        for element in &scratch.elements {
+            let out = match element.exit_link {
+                Some(h) => h,
+                None => self.alloc_pair(),
+            };
+            self.start[out as usize] = element.exit;
+            self.start[(out ^ 1) as usize] = e;
+            scratch.links.push([out, out ^ 1]);
+        }
+        let mut any = 0;
+        for i in 0..count {
+            let element = scratch.elements[i];
+            let out = scratch.links[i][0];
+            let into = scratch.links[(i + count - 1) % count][1];
+            let v = match element.vertex {
+                Some(v) => v,
+                None => {
+                    let v = self.alloc_vertex();
+                    self.vertex[element.kept_first as usize] = v;
+                    v
+                }
+            };
+            self.vertex[out as usize] = v;
+            self.vertex[into as usize] = v;
+            self.next[element.kept_last as usize] = out;
+            self.next[out as usize] = into;
+            self.next[into as usize] = element.kept_first;
+            self.first[v as usize] = element.kept_first;
+            any = v;
+        }
+        any
+    }
+}

@@ -1,0 +1,234 @@
+//! The clipped polytope `I_v` as a half-edge structure over its vertices.
+//!
+//! A polytope vertex is the point where three or more planes meet. It is stored as the cycle of
+//! its planes `f_0, ..., f_{k-1}`, counter-clockwise seen from outside the polytope; in the dual
+//! picture this cycle is a facet of conv(G*) with those corners, in the same order. Half-edge
+//! `j` of the vertex is the polytope edge that leaves it between faces `f_j` and `f_{j+1}`
+//! (in the dual: the hull edge from corner `f_j` to corner `f_{j+1}`).
+//!
+//! Invariants (checked by [`Polytope::check`] in tests):
+//! - the twin of half-edge `h` is `h ^ 1`: the same polytope edge seen from its other end;
+//! - `vertex[next[h]] == vertex[h]`, and following `next` from `first[v]` runs once around the
+//!   cycle of `v` (at least three half-edges) and back;
+//! - the edge's faces agree at both ends: `start[h ^ 1] == start[next[h]]` (the face after the
+//!   edge at one end is the face before it at the other), so `vertex[h ^ 1] != vertex[h]`;
+//! - no three consecutive planes of a cycle share a line (no face has a zero angle at a vertex,
+//!   no edge has zero length), and every plane through a vertex that bounds the polytope is in
+//!   the vertex's cycle;
+//! - free vertex slots have `first == FREE` and are listed in `free_vertices`; free half-edge
+//!   pairs are listed by their even index in `free_pairs` and are referenced by nothing.
+
+use crate::diagram::FacetComplex;
+use rustc_hash::FxHashMap;
+
+/// `first[v]` of a vertex slot that is free.
+pub(super) const FREE: u32 = u32::MAX;
+
+/// A convex polytope given by its vertices, each the ccw cycle of its planes (plane ids are row
+/// indices of the caller's rows), with twin half-edges by `index ^ 1`.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Polytope {
+    /// Plane at which half-edge `h` starts in its vertex's cycle.
+    pub(super) start: Vec<u32>,
+    /// The next half-edge counter-clockwise around the same vertex.
+    pub(super) next: Vec<u32>,
+    /// The vertex that owns half-edge `h`.
+    pub(super) vertex: Vec<u32>,
+    /// One half-edge of every vertex slot, or [`FREE`].
+    pub(super) first: Vec<u32>,
+    pub(super) free_vertices: Vec<u32>,
+    pub(super) free_pairs: Vec<u32>,
+    /// Per-vertex `generation << 2 | side` marks of the clip in progress (see `clipping.rs`).
+    pub(super) stamp: Vec<u64>,
+}
+
+impl Polytope {
+    /// The polytope whose vertex `v` has the planes `cycles[v]` (ccw seen from outside). The
+    /// cycles must describe a closed polytope: every edge `a -> b` of one cycle appears as
+    /// `b -> a` in exactly one other.
+    pub(super) fn from_cycles(cycles: &[Vec<u32>]) -> Polytope {
+        let mut polytope = Polytope::default();
+        let mut waiting: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+        let mut halves = Vec::new();
+        for cycle in cycles {
+            assert!(
+                cycle.len() >= 3,
+                "bug: a polytope vertex on fewer than 3 planes"
+            );
+            let v = polytope.alloc_vertex();
+            halves.clear();
+            for j in 0..cycle.len() {
+                let (a, b) = (cycle[j], cycle[(j + 1) % cycle.len()]);
+                let h = match waiting.remove(&(b, a)) {
+                    Some(twin) => twin ^ 1,
+                    None => {
+                        let h = polytope.alloc_pair();
+                        waiting.insert((a, b), h);
+                        h
+                    }
+                };
+                polytope.start[h as usize] = a;
+                polytope.vertex[h as usize] = v;
+                halves.push(h);
+            }
+            for j in 0..halves.len() {
+                polytope.next[halves[j] as usize] = halves[(j + 1) % halves.len()];
+            }
+            polytope.first[v as usize] = halves[0];
+        }
+        assert!(waiting.is_empty(), "bug: polytope cycles do not close up");
+        polytope
+    }
+
+    /// A free half-edge pair (its even index), recycled when possible.
+    pub(super) fn alloc_pair(&mut self) -> u32 {
+        if let Some(h) = self.free_pairs.pop() {
+            return h;
+        }
+        let h = self.start.len() as u32;
+        assert!(h < u32::MAX - 2, "bug: more half-edges than u32 indices");
+        self.start.extend([0, 0]);
+        self.next.extend([0, 0]);
+        self.vertex.extend([0, 0]);
+        h
+    }
+
+    /// A free vertex slot, recycled when possible; its mark is cleared.
+    pub(super) fn alloc_vertex(&mut self) -> u32 {
+        let v = match self.free_vertices.pop() {
+            Some(v) => v,
+            None => {
+                self.first.push(FREE);
+                self.stamp.push(0);
+                (self.first.len() - 1) as u32
+            }
+        };
+        self.stamp[v as usize] = 0;
+        v
+    }
+
+    /// The half-edges of vertex `v`, counter-clockwise from `first[v]`.
+    pub(super) fn half_edges(&self, v: u32) -> HalfEdges<'_> {
+        let first = self.first[v as usize];
+        debug_assert_ne!(first, FREE, "bug: walking a free vertex");
+        HalfEdges {
+            next: &self.next,
+            first,
+            current: Some(first),
+        }
+    }
+
+    /// The plane at the end of half-edge `h` (the face after the edge at its vertex).
+    #[inline]
+    pub(super) fn end(&self, h: u32) -> u32 {
+        self.start[(h ^ 1) as usize]
+    }
+
+    /// The vertex at the other end of half-edge `h`.
+    #[inline]
+    pub(super) fn across(&self, h: u32) -> u32 {
+        self.vertex[(h ^ 1) as usize]
+    }
+
+    /// Whether vertex slot `v` holds a vertex.
+    pub(super) fn is_alive(&self, v: u32) -> bool {
+        self.first[v as usize] != FREE
+    }
+
+    /// The vertex slots in use.
+    pub(super) fn alive(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..self.first.len() as u32).filter(|&v| self.is_alive(v))
+    }
+
+    /// The planes of vertex `v`, counter-clockwise seen from outside.
+    pub(super) fn planes_of(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
+        self.half_edges(v).map(|h| self.start[h as usize])
+    }
+
+    /// The vertices as facets of the dual hull, renumbered compactly in slot order: facet
+    /// corners are the vertex's planes (same ccw order), `across[j]` the vertex at the other
+    /// end of the edge on planes `j` and `j + 1`.
+    pub(super) fn to_facet_complex(&self) -> FacetComplex {
+        let mut index = vec![FREE; self.first.len()];
+        let mut count = 0u32;
+        for v in self.alive() {
+            index[v as usize] = count;
+            count += 1;
+        }
+        let mut complex = FacetComplex::new();
+        complex.offsets.reserve(count as usize);
+        let half_edges = self.start.len() - 2 * self.free_pairs.len();
+        complex.corners.reserve(half_edges);
+        complex.across.reserve(half_edges);
+        for v in self.alive() {
+            for h in self.half_edges(v) {
+                complex.corners.push(self.start[h as usize]);
+                complex.across.push(index[self.across(h) as usize]);
+            }
+            complex.offsets.push(complex.corners.len() as u32);
+        }
+        complex
+    }
+
+    /// Every broken structural invariant (see the module documentation), as messages.
+    #[cfg(test)]
+    pub(super) fn check(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        let mut used = vec![false; self.start.len()];
+        for v in self.alive() {
+            let mut degree = 0;
+            for h in self.half_edges(v) {
+                degree += 1;
+                if degree > self.start.len() {
+                    problems.push(format!("vertex {v}: its cycle does not close"));
+                    return problems;
+                }
+                used[h as usize] = true;
+                if self.vertex[h as usize] != v {
+                    problems.push(format!("half-edge {h} in the cycle of {v} names another"));
+                }
+                let twin = (h ^ 1) as usize;
+                if self.start[twin] != self.start[self.next[h as usize] as usize]
+                    || self.start[self.next[twin] as usize] != self.start[h as usize]
+                {
+                    problems.push(format!("half-edge {h}: faces disagree with its twin"));
+                }
+                if self.vertex[twin] == v {
+                    problems.push(format!("half-edge {h}: a loop at vertex {v}"));
+                }
+            }
+            if degree < 3 {
+                problems.push(format!("vertex {v} has degree {degree}"));
+            }
+        }
+        for h in 0..self.start.len() {
+            let free = self.free_pairs.contains(&((h as u32) & !1));
+            if used[h] == free {
+                problems.push(format!("half-edge {h}: used {} but free {free}", used[h]));
+            }
+            if used[h] && !used[h ^ 1] {
+                problems.push(format!("half-edge {h}: its twin is in no cycle"));
+            }
+        }
+        problems
+    }
+}
+
+/// Iterator over the half-edges of one vertex.
+pub(super) struct HalfEdges<'a> {
+    next: &'a [u32],
+    first: u32,
+    current: Option<u32>,
+}
+
+impl Iterator for HalfEdges<'_> {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        let h = self.current?;
+        let following = self.next[h as usize];
+        self.current = (following != self.first).then_some(following);
+        Some(h)
+    }
+}
