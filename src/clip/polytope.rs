@@ -141,6 +141,7 @@ impl Polytope {
     }
 
     /// The planes of vertex `v`, counter-clockwise seen from outside.
+    #[cfg(test)]
     pub(super) fn planes_of(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
         self.half_edges(v).map(|h| self.start[h as usize])
     }

@@ -307,3 +307,370 @@ impl MapToArray for Vec<u32> {
         [f(self[0]), f(self[1]), f(self[2])]
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Whole constructions: the dual complex certified against every plane, the diagram against
+// brute force.
+
+/// Exact certificate that `complex` is the face structure of conv(G*) of the distinct rows.
+fn check_complex(planes: &Planes, complex: &DualComplex) {
+    let rows = planes.rows();
+    let r = |i: u32| &rows[i as usize];
+    let distinct = planes.distinct();
+    match complex {
+        DualComplex::Point { generator } => assert_eq!(distinct, vec![*generator]),
+        DualComplex::Segment { ends: [a, b] } => {
+            assert_ne!(a, b);
+            for &p in &distinct {
+                assert!(orient3_minors_vanish(r(*a), r(*b), r(p)), "not collinear");
+                for k in 0..3 {
+                    let mut u = [0.0; 3];
+                    u[k] = 1.0;
+                    let above = compare_proximity(&u, r(p), r(*a));
+                    let beyond = compare_proximity(&u, r(p), r(*b));
+                    assert!(
+                        above != beyond || above == Sign::Zero,
+                        "{p} outside the segment"
+                    );
+                }
+            }
+        }
+        DualComplex::Polygon { corners, axis } => {
+            let mut infinity = [0.0; 4];
+            infinity[*axis] = 1.0;
+            let m = corners.len();
+            assert!(m >= 3);
+            for k in 0..m {
+                let [a, b, c] = [corners[k], corners[(k + 1) % m], corners[(k + 2) % m]];
+                assert_eq!(
+                    orient4(r(a), r(b), r(c), &infinity),
+                    Sign::Negative,
+                    "not ccw"
+                );
+                for &p in &distinct {
+                    assert_eq!(orient4(r(a), r(b), r(c), r(p)), Sign::Zero, "not flat");
+                    let side = orient4(r(a), r(b), &infinity, r(p));
+                    assert_ne!(side, Sign::Negative, "{p} beyond the polygon edge {a} {b}");
+                }
+            }
+        }
+        DualComplex::Polytope(facets) => check_facets(rows, &distinct, facets),
+    }
+}
+
+fn check_facets(rows: &[Row], distinct: &[u32], facets: &FacetComplex) {
+    let r = |i: u32| &rows[i as usize];
+    let count = facets.facet_count();
+    let range = |f: usize| facets.offsets[f] as usize..facets.offsets[f + 1] as usize;
+    let mut edges = 0;
+    let mut corners_used = BTreeSet::new();
+    for f in 0..count {
+        let corners = &facets.corners[range(f)];
+        let m = corners.len();
+        assert!(m >= 3);
+        edges += m;
+        for k in 0..m {
+            let (a, b, c) = (corners[k], corners[(k + 1) % m], corners[(k + 2) % m]);
+            corners_used.insert(a);
+            assert!(
+                !orient3_minors_vanish(r(a), r(b), r(c)),
+                "collinear corners"
+            );
+            // The facet across edge a -> b has the edge b -> a.
+            let g = facets.across[range(f).start + k] as usize;
+            let other = &facets.corners[range(g)];
+            let j = other
+                .iter()
+                .position(|&x| x == b)
+                .expect("across lacks the edge");
+            assert_eq!(other[(j + 1) % other.len()], a, "across does not match");
+        }
+        let (a, b, c) = (corners[0], corners[1], corners[2]);
+        for &p in distinct {
+            let sign = orient4(r(a), r(b), r(c), r(p));
+            if corners.contains(&p) {
+                assert_eq!(sign, Sign::Zero);
+            } else {
+                assert_ne!(sign, Sign::Negative, "{p} beyond facet {f}");
+            }
+        }
+    }
+    // Euler on the hull: V - E + F = 2.
+    assert_eq!(corners_used.len() + count, edges / 2 + 2, "Euler");
+}
+
+/// Brute-force owner of direction `u`: the first row with the largest proximity.
+fn owner(planes: &Planes, u: &[f64; 3]) -> u32 {
+    let mut best = 0;
+    for i in 1..planes.len() as u32 {
+        if compare_proximity(u, planes.row(i), planes.row(best)) == Sign::Positive {
+            best = i;
+        }
+    }
+    planes.owner(best)
+}
+
+/// Whether `u` is inside, outside, or too near the boundary of a convex spherical polygon.
+fn contains(vertices: &[[f64; 3]], u: &[f64; 3]) -> Option<bool> {
+    let mut inside = true;
+    for k in 0..vertices.len() {
+        let (a, b) = (vertices[k], vertices[(k + 1) % vertices.len()]);
+        let n = [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ];
+        let s = n[0] * u[0] + n[1] * u[1] + n[2] * u[2];
+        let scale = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if scale < 1e-7 {
+            // A (rounded) edge too short to have a reliable great circle.
+            continue;
+        }
+        if s < -1e-9 * scale.max(1e-300) {
+            return Some(false);
+        }
+        if s <= 1e-9 * scale {
+            inside = false;
+        }
+    }
+    inside.then_some(true)
+}
+
+/// Build with Algorithm 1, certify the complex, and check the diagram by brute force.
+fn check_caps(caps: &[Cap], seed: u64) -> Diagram {
+    let planes = Planes::new(caps);
+    let complex = dual_complex(&planes);
+    check_complex(&planes, &complex);
+    let diagram = build(planes, complex, Method::Clip);
+    let area: f64 = (0..diagram.len() as u32)
+        .filter_map(|i| diagram.cell(i))
+        .map(|c| c.area)
+        .sum();
+    assert!((area - 4.0 * PI).abs() < 1e-8, "areas sum to {area}");
+    let full = diagram.vertices().len() > 2
+        || (diagram.vertices().len() == 2
+            && diagram.vertices()[0] != diagram.vertices()[1].map(|x| -x));
+    if full {
+        let cells = diagram.nonempty_count();
+        assert_eq!(
+            diagram.vertices().len() + cells,
+            diagram.edges().len() + 2,
+            "Euler"
+        );
+    }
+    // Random directions, and directions near every vertex inside each incident cell.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut directions: Vec<[f64; 3]> = (0..2000).map(|_| random_unit(&mut rng)).collect();
+    for i in 0..diagram.len() as u32 {
+        if let Some(cell) = diagram.cell(i) {
+            for &v in cell.vertices {
+                let w = diagram.vertices()[v as usize];
+                let centre = caps[i as usize].centre();
+                let towards = [0, 1, 2].map(|k| w[k] + 1e-4 * (centre[k] - w[k]));
+                directions.push(normalise(towards).unwrap());
+            }
+        }
+    }
+    for u in &directions {
+        let o = owner(diagram.planes(), u);
+        let cell = diagram.cell(o).expect("the owner's cell is empty");
+        if full {
+            let vertices: Vec<[f64; 3]> = cell
+                .vertices
+                .iter()
+                .map(|&v| diagram.vertices()[v as usize])
+                .collect();
+            assert_ne!(
+                contains(&vertices, u),
+                Some(false),
+                "{u:?} outside its owner {o}"
+            );
+        }
+    }
+    diagram
+}
+
+fn caps_from(centres: &[[f64; 3]], radius: f64) -> Vec<Cap> {
+    centres
+        .iter()
+        .map(|&c| Cap::from_vector(c, radius, RadiusUnit::Radians).unwrap())
+        .collect()
+}
+
+fn degrees(diagram: &Diagram) -> Vec<usize> {
+    let mut d: Vec<usize> = diagram.vertex_cells().iter().map(Vec::len).collect();
+    d.sort_unstable();
+    d
+}
+
+#[test]
+fn one_to_four_caps() {
+    let one = caps_from(&[[0.0, 0.0, 1.0]], 0.3);
+    assert_eq!(check_caps(&one, 1).nonempty_count(), 1);
+    let two = caps_from(&[[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]], 0.3);
+    assert_eq!(check_caps(&two, 2).edges().len(), 1);
+    let three = caps_from(&[[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], 0.3);
+    assert_eq!(check_caps(&three, 3).nonempty_count(), 3);
+    let four = caps_from(
+        &[
+            [1.0, 1.0, 1.0],
+            [1.0, -1.0, -1.0],
+            [-1.0, 1.0, -1.0],
+            [-1.0, -1.0, 1.0],
+        ],
+        0.2,
+    );
+    let diagram = check_caps(&four, 4);
+    assert_eq!(degrees(&diagram), vec![3; 4]);
+}
+
+#[test]
+fn duplicates_and_concentric_caps() {
+    let mut caps = random_caps(11, 40, 0.6);
+    caps.push(caps[3]);
+    caps.push(caps[17]);
+    caps.push(caps[3]);
+    let diagram = check_caps(&caps, 11);
+    assert_eq!(diagram.duplicates().len(), 3);
+    let concentric = caps_from(&[[0.0, 0.0, 1.0]], 0.5)
+        .into_iter()
+        .chain(caps_from(&[[0.0, 0.0, 1.0]], 0.2))
+        .collect::<Vec<_>>();
+    let diagram = check_caps(&concentric, 12);
+    assert_eq!(diagram.nonempty_count(), 2);
+}
+
+#[test]
+fn centres_on_a_great_circle() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let centres: Vec<[f64; 3]> = (0..200)
+        .map(|_| {
+            let a: f64 = rng.gen_range(0.0..2.0 * PI);
+            [a.cos(), a.sin(), 0.0]
+        })
+        .collect();
+    let diagram = check_caps(&caps_from(&centres, 0.1), 21);
+    assert_eq!(diagram.vertices().len(), 2);
+    // Equal radii on one latitude (exactly coplanar after rounding), and varied radii on a
+    // great circle.
+    let latitude = [
+        [0.8, 0.0, 0.6],
+        [0.0, 0.8, 0.6],
+        [-0.8, 0.0, 0.6],
+        [0.0, -0.8, 0.6],
+    ];
+    let planes = Planes::new(&caps_from(&latitude, 0.2));
+    assert!(matches!(dual_complex(&planes), DualComplex::Polygon { .. }));
+    assert_eq!(
+        check_caps(&caps_from(&latitude, 0.2), 22).nonempty_count(),
+        4
+    );
+    let varied: Vec<Cap> = centres
+        .iter()
+        .map(|&c| Cap::from_vector(c, rng.gen_range(0.0..1.4), RadiusUnit::Radians).unwrap())
+        .collect();
+    check_caps(&varied, 23);
+    // Collinear dual points: two centres, several radii.
+    let segment: Vec<Cap> = (0..6)
+        .map(|k| {
+            let c = if k % 2 == 0 {
+                [1.0, 0.0, 0.0]
+            } else {
+                [-1.0, 0.0, 0.0]
+            };
+            Cap::from_vector(c, 0.1 * k as f64, RadiusUnit::Radians).unwrap()
+        })
+        .collect();
+    check_caps(&segment, 24);
+}
+
+#[test]
+fn regular_polyhedra_give_high_degree_vertices() {
+    let mut cube = Vec::new();
+    for k in 0..8 {
+        cube.push([0, 1, 2].map(|b| if k >> b & 1 == 1 { 1.0 } else { -1.0 }));
+    }
+    let diagram = check_caps(&caps_from(&cube, 0.3), 31);
+    assert_eq!(degrees(&diagram), vec![4; 6]);
+    let octahedron: Vec<[f64; 3]> = (0..6)
+        .map(|k| {
+            let mut c = [0.0; 3];
+            c[k / 2] = if k % 2 == 0 { 1.0 } else { -1.0 };
+            c
+        })
+        .collect();
+    let diagram = check_caps(&caps_from(&octahedron, 0.3), 32);
+    assert_eq!(degrees(&diagram), vec![3; 8]);
+}
+
+#[test]
+fn latitude_longitude_grid() {
+    let mut caps = Vec::new();
+    for i in 0..12 {
+        for j in 1..8 {
+            let lon = i as f64 * 30.0;
+            let lat = j as f64 * 22.5 - 90.0;
+            caps.push(Cap::from_lon_lat(lon, lat, 2.0, RadiusUnit::Degrees).unwrap());
+        }
+    }
+    let diagram = check_caps(&caps, 41);
+    assert!(degrees(&diagram).iter().any(|&d| d >= 4));
+}
+
+#[test]
+fn caps_in_a_tiny_region() {
+    let mut rng = ChaCha8Rng::seed_from_u64(51);
+    let caps: Vec<Cap> = (0..300)
+        .map(|_| {
+            let lon = 10.0 + rng.gen_range(0.0..0.01);
+            let lat = 45.0 + rng.gen_range(0.0..0.01);
+            Cap::from_lon_lat(lon, lat, rng.gen_range(0.0..0.001), RadiusUnit::Degrees).unwrap()
+        })
+        .collect();
+    check_caps(&caps, 51);
+}
+
+#[test]
+fn random_caps_of_all_sizes() {
+    for (seed, n, max_radius) in [
+        (61, 50, 0.1),
+        (62, 300, 0.5),
+        (63, 500, 1.5),
+        (64, 1000, 1.57),
+    ] {
+        let caps = random_caps(seed, n, max_radius);
+        let diagram = check_caps(&caps, seed);
+        if max_radius > 1.5 {
+            assert!(diagram.nonempty_count() < n / 2, "most cells are empty");
+        }
+    }
+    for seed in 0..200 {
+        let n = 5 + (seed as usize * 7) % 40;
+        check_caps(&random_caps(1000 + seed, n, 1.0), seed);
+    }
+}
+
+#[test]
+fn equal_caps_make_an_ordinary_voronoi_diagram() {
+    let caps: Vec<Cap> = random_caps(71, 2000, 0.01)
+        .iter()
+        .map(|c| Cap::from_vector(c.centre(), 0.05, RadiusUnit::Radians).unwrap())
+        .collect();
+    assert_eq!(check_caps(&caps, 71).nonempty_count(), 2000);
+}
+
+#[test]
+fn nearly_flat_rounded_latitude_is_an_exact_thin_polytope() {
+    // Normalising in f64 moves these dual points off their common plane by rounding: the exact
+    // object is a thin polytope. Only the exact part is checked here: the builder's facet
+    // normals of such slivers are rounded values.
+    let latitude: Vec<[f64; 3]> = (0..24)
+        .map(|k| {
+            let a = k as f64 * PI / 12.0;
+            [a.cos(), a.sin(), 0.7]
+        })
+        .collect();
+    let planes = Planes::new(&caps_from(&latitude, 0.2));
+    let complex = dual_complex(&planes);
+    check_complex(&planes, &complex);
+}
