@@ -36,16 +36,24 @@ impl Planes {
             "bug: more planes than u32 indices"
         );
         let mut owner: Vec<u32> = (0..rows.len() as u32).collect();
-        let mut first_with_key: FxHashMap<[u64; 3], Vec<u32>> = FxHashMap::default();
-        first_with_key.reserve(rows.len());
+        // The first row of every rounded quotient; further distinct planes with the same
+        // rounded quotient (rare) in `more`.
+        let mut first: FxHashMap<[u64; 3], u32> = FxHashMap::default();
+        first.reserve(rows.len());
+        let mut more: FxHashMap<[u64; 3], Vec<u32>> = FxHashMap::default();
         for (i, row) in rows.iter().enumerate() {
             let key = [0, 1, 2].map(|k| (row[k] / row[3] + 0.0).to_bits());
-            let group = first_with_key.entry(key).or_default();
-            match group
-                .iter()
-                .find(|&&j| proportional(&rows[j as usize], row))
-            {
-                Some(&j) => owner[i] = j,
+            let j = *first.entry(key).or_insert(i as u32);
+            if j == i as u32 {
+                continue;
+            }
+            if proportional(&rows[j as usize], row) {
+                owner[i] = j;
+                continue;
+            }
+            let group = more.entry(key).or_default();
+            match group.iter().find(|&&k| proportional(&rows[k as usize], row)) {
+                Some(&k) => owner[i] = k,
                 None => group.push(i as u32),
             }
         }

@@ -195,43 +195,44 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32], axis: usize) {
 }
 
 /// Full-dimensional conv(G*): facets are vertices, hull edges are Voronoi edges.
+///
+/// Cells are stored by generator but walked in facet order (each from the first facet that has
+/// it as a corner): neighbouring facets are near each other in memory, generator numbers are
+/// not, and at 10^6 caps the walk is bound by memory access.
 fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
     let facet_count = facets.facet_count();
     diagram.vertices = (0..facet_count as u32)
         .map(|f| facet_normal(diagram, facets, f))
         .collect();
 
-    // For every generator, one (facet, position) where it is a corner.
+    // A generator's cell has one vertex per facet it is a corner of.
     let n = diagram.len();
-    let mut first = vec![u32::MAX; n];
-    for (k, &g) in facets.corners.iter().enumerate() {
-        if first[g as usize] == u32::MAX {
-            first[g as usize] = k as u32;
-        }
+    let mut degree = vec![0u32; n];
+    for &g in &facets.corners {
+        degree[g as usize] += 1;
     }
-    let facet_of_slot = {
-        let mut owner = vec![0u32; facets.corners.len()];
-        for f in 0..facet_count {
-            for slot in facets.range(f as u32) {
-                owner[slot] = f as u32;
-            }
-        }
-        owner
-    };
-
     diagram.cell_offsets = Vec::with_capacity(n + 1);
     diagram.cell_offsets.push(0);
-    diagram.cell_vertices.reserve(facets.corners.len());
-    diagram.cell_neighbors.reserve(facets.corners.len());
-    let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
-    for i in 0..n as u32 {
-        let start_slot = first[i as usize];
-        if start_slot != u32::MAX {
-            diagram.nonempty[i as usize] = true;
-            let cell_start = diagram.cell_vertices.len();
-            let mut slot = start_slot as usize;
-            loop {
-                let f = facet_of_slot[slot];
+    let mut total = 0u32;
+    for (i, &d) in degree.iter().enumerate() {
+        total += d;
+        diagram.cell_offsets.push(total);
+        diagram.nonempty[i] = d > 0;
+    }
+    diagram.cell_vertices = vec![0; total as usize];
+    diagram.cell_neighbors = vec![0; total as usize];
+
+    let mut walked = vec![false; n];
+    for start_facet in 0..facet_count as u32 {
+        for start_slot in facets.range(start_facet) {
+            let i = facets.corners[start_slot];
+            if std::mem::replace(&mut walked[i as usize], true) {
+                continue;
+            }
+            let cell = diagram.cell_offsets[i as usize] as usize
+                ..diagram.cell_offsets[i as usize + 1] as usize;
+            let (mut f, mut slot) = (start_facet, start_slot);
+            for position in cell.clone() {
                 let range = facets.range(f);
                 // The corner before i in facet f: the hull edge (previous -> i) leads to the
                 // next facet counter-clockwise around i, across the Voronoi edge between the
@@ -241,49 +242,53 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
                 } else {
                     slot - 1
                 };
-                diagram.cell_vertices.push(f);
-                diagram.cell_neighbors.push(facets.corners[before]);
-                let next_facet = facets.across[before];
-                let next_range = facets.range(next_facet);
-                slot = next_range
-                    .clone()
+                diagram.cell_vertices[position] = f;
+                diagram.cell_neighbors[position] = facets.corners[before];
+                f = facets.across[before];
+                slot = facets
+                    .range(f)
                     .find(|&s| facets.corners[s] == i)
                     .expect("bug: facet across an edge does not contain the edge's corner");
-                if slot == start_slot as usize {
-                    break;
-                }
             }
-            let cell = cell_start..diagram.cell_vertices.len();
-            let vertices = &diagram.cell_vertices[cell.clone()];
+            debug_assert_eq!((f, slot), (start_facet, start_slot), "bug: cell walk did not close");
+            let vertices = &diagram.cell_vertices[cell];
             let v0 = diagram.vertices[vertices[0] as usize];
-            let mut area = 0.0;
-            for k in 1..vertices.len().saturating_sub(1) {
-                let b = diagram.vertices[vertices[k] as usize];
-                let c = diagram.vertices[vertices[k + 1] as usize];
-                area += triangle_area(v0, b, c);
-            }
-            diagram.cell_area[i as usize] = area;
-            edges_of_cell.clear();
-            let m = vertices.len();
-            for k in 0..m {
-                let j = diagram.cell_neighbors[cell.start + k];
-                if j > i {
-                    edges_of_cell.push((j, vertices[k], vertices[(k + 1) % m]));
-                }
-            }
-            edges_of_cell.sort_unstable();
-            diagram
-                .edges
-                .extend(edges_of_cell.iter().map(|&(j, a, b)| Edge {
-                    cells: [i, j],
-                    vertices: Some([a, b]),
-                }));
+            diagram.cell_area[i as usize] = vertices
+                .windows(2)
+                .skip(1)
+                .map(|w| {
+                    let b = diagram.vertices[w[0] as usize];
+                    let c = diagram.vertices[w[1] as usize];
+                    triangle_area(v0, b, c)
+                })
+                .sum();
         }
-        diagram
-            .cell_offsets
-            .push(diagram.cell_vertices.len() as u32);
     }
     diagram.neighbor_offsets = diagram.cell_offsets.clone();
+
+    // Edges in generator order, from the cells (sequential reads).
+    diagram.edges.reserve(facets.corners.len() / 2);
+    let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
+    for i in 0..n as u32 {
+        let cell = diagram.cell_offsets[i as usize] as usize
+            ..diagram.cell_offsets[i as usize + 1] as usize;
+        let vertices = &diagram.cell_vertices[cell.clone()];
+        let neighbors = &diagram.cell_neighbors[cell];
+        let m = vertices.len();
+        edges_of_cell.clear();
+        for k in 0..m {
+            if neighbors[k] > i {
+                edges_of_cell.push((neighbors[k], vertices[k], vertices[(k + 1) % m]));
+            }
+        }
+        edges_of_cell.sort_unstable();
+        diagram
+            .edges
+            .extend(edges_of_cell.iter().map(|&(j, a, b)| Edge {
+                cells: [i, j],
+                vertices: Some([a, b]),
+            }));
+    }
 }
 
 /// The outward unit normal of facet `f`, from three corners spread around it.

@@ -284,7 +284,7 @@ impl InteriorReference {
 /// The outward unit normal of the plane through the dual points of the rows `a, b, c`
 /// (oriented so that `a, b, c` run counter-clockwise seen from the side it points to): the
 /// direction of the Voronoi vertex where the cells of `a, b, c` meet. Not a predicate but a
-/// rounded construction: when the f64 cofactors are not accurate to about 2^-40 relative (dual
+/// rounded construction: when the f64 cofactors are not accurate to about 2^-30 relative (dual
 /// points very close together, as for caps in a tiny region), they are recomputed exactly.
 /// `None` when the three dual points are collinear.
 pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
@@ -292,7 +292,7 @@ pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
     let (k, perm) = cofactors(a, b, c);
     let largest = k[..3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let error = (0..3).fold(0.0f64, |m, j| m.max(COFACTOR_BOUND * perm[j]));
-    let normal = if error <= largest * 9.094947017729282e-13 && largest > UNDERFLOW_GUARD {
+    let normal = if error <= largest * 9.313225746154785e-10 && largest > UNDERFLOW_GUARD {
         [-k[0], -k[1], -k[2]]
     } else {
         count_exact(Counter::Other);
