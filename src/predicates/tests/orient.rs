@@ -1,0 +1,391 @@
+//! Cases for `orient4`, `Orient4Cache`, `orient3_minors_vanish` and `InteriorReference`,
+//! each input checked by the helpers of the parent module.
+
+use super::*;
+
+// orient4 and Orient4Cache.
+
+#[test]
+fn orient4_exact_zeros() {
+    let mut rng = rng(1);
+    for _ in 0..20 {
+        for (case, rows) in exact_zero_cases(&mut rng) {
+            assert_eq!(check_orient4_permutations(case, rows), Sign::Zero, "{case}");
+            assert_eq!(orient4_filter(&rows[0], &rows[1], &rows[2], &rows[3]), None);
+        }
+    }
+}
+
+#[test]
+fn orient4_one_ulp_from_zero() {
+    let mut rng = rng(2);
+    for _ in 0..5 {
+        for (case, rows) in exact_zero_cases(&mut rng) {
+            check_orient4_ulp_neighbours(case, rows);
+        }
+    }
+}
+
+#[test]
+fn orient4_positive_power_of_two_scaling() {
+    let mut rng = rng(3);
+    for _ in 0..30 {
+        let rows = std::array::from_fn(|_| random_cap(&mut rng));
+        check_orient4_scaling("random caps", rows);
+        for (case, zero) in exact_zero_cases(&mut rng) {
+            assert_eq!(check_orient4_scaling(case, zero), Sign::Zero);
+        }
+    }
+}
+
+#[test]
+fn orient4_all_permutations_of_random_caps() {
+    let mut rng = rng(4);
+    for _ in 0..50 {
+        let rows = std::array::from_fn(|_| random_cap(&mut rng));
+        check_orient4_permutations("random caps", rows);
+    }
+}
+
+#[test]
+fn orient4_tiny_and_huge_exponents() {
+    let mut rng = rng(5);
+    for _ in 0..20 {
+        let generic: [Row; 4] = std::array::from_fn(|_| random_cap(&mut rng));
+        let zero = exact_zero_cases(&mut rng)[3].1;
+        for rows in [generic, zero] {
+            // Power-of-two scales keep every row exact; the sign must not change.
+            let expected = expected_orient4(&rows[0], &rows[1], &rows[2], &rows[3]);
+            for exponent in [-1074 / 4, -250, -260, -300, -500, -700, 250, 500] {
+                let s = 2f64.powi(exponent);
+                for scales in [[s, 1.0, 1.0, 1.0], [s, s, 1.0, 1.0], [s, s, s, s]] {
+                    let r: [Row; 4] = std::array::from_fn(|i| rows[i].map(|x| x * scales[i]));
+                    let exact = (0..4).all(|i| scaled_exactly(&rows[i], scales[i]).is_some());
+                    let sign = check_orient4("scaled by 2^k", &r[0], &r[1], &r[2], &r[3]);
+                    if exact {
+                        assert_eq!(sign, expected, "scaled by 2^{exponent}: {r:?}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn orient4_entries_near_1e_minus_300() {
+    let mut rng = rng(6);
+    for _ in 0..200 {
+        let rows: [Row; 4] = std::array::from_fn(|_| {
+            std::array::from_fn(|_| match rng.gen_range(0..3) {
+                0 => rng.gen_range(-1.0..1.0) * 1e-300,
+                1 => rng.gen_range(-1.0..1.0),
+                _ => 0.0,
+            })
+        });
+        check_orient4_permutations("entries near 1e-300", rows);
+    }
+}
+
+#[test]
+fn orient4_subnormal_entries() {
+    let subnormals = [5e-324, -5e-324, 1e-310, -2.2e-308, f64::MIN_POSITIVE / 3.0];
+    let mut rng = rng(7);
+    for _ in 0..200 {
+        let rows: [Row; 4] = std::array::from_fn(|_| {
+            std::array::from_fn(|_| match rng.gen_range(0..3) {
+                0 => subnormals[rng.gen_range(0..subnormals.len())],
+                1 => dyadic(&mut rng),
+                _ => rng.gen_range(-1e-160..1e-160),
+            })
+        });
+        check_orient4("subnormal entries", &rows[0], &rows[1], &rows[2], &rows[3]);
+    }
+}
+
+#[test]
+fn orient4_mixed_signs_and_magnitudes() {
+    let mut rng = rng(8);
+    for _ in 0..300 {
+        let rows: [Row; 4] = std::array::from_fn(|_| {
+            std::array::from_fn(|_| {
+                let magnitude = 2f64.powi(rng.gen_range(-60..=1));
+                if rng.gen() {
+                    magnitude
+                } else {
+                    -magnitude
+                }
+            })
+        });
+        check_orient4("mixed signs", &rows[0], &rows[1], &rows[2], &rows[3]);
+    }
+}
+
+#[test]
+fn orient4_caps_near_right_angle() {
+    let mut rng = rng(9);
+    for _ in 0..200 {
+        let rows: [Row; 4] = std::array::from_fn(|_| {
+            let [x, y, z] = unit_vector(&mut rng);
+            let r = NEAR_RIGHT_ANGLE - f64::from(rng.gen_range(0..4)) * 1e-16;
+            [x, y, z, r.cos()]
+        });
+        assert!(rows.iter().all(|row| row[3] > 0.0 && row[3] < 1e-15));
+        check_orient4("caps near pi/2", &rows[0], &rows[1], &rows[2], &rows[3]);
+        // Planes through a point very near the centre have t ~ 1e-17 as well.
+        let p = unit_vector(&mut rng).map(|x| x * 1e-16);
+        let through: [Row; 4] = std::array::from_fn(|_| cap_through(&mut rng, p));
+        check_orient4(
+            "caps near pi/2 through one point",
+            &through[0],
+            &through[1],
+            &through[2],
+            &through[3],
+        );
+    }
+}
+
+#[test]
+fn orient4_random_planes_through_one_point() {
+    // Four planes through one point: a Voronoi vertex of degree 4, rounded.
+    let mut rng = rng(10);
+    let mut abstained = 0;
+    for _ in 0..20_000 {
+        let p = unit_vector(&mut rng).map(|x| x * rng.gen_range(0.0..0.99));
+        let rows: [Row; 4] = std::array::from_fn(|_| cap_through(&mut rng, p));
+        check_orient4(
+            "planes through one point",
+            &rows[0],
+            &rows[1],
+            &rows[2],
+            &rows[3],
+        );
+        abstained += usize::from(orient4_filter(&rows[0], &rows[1], &rows[2], &rows[3]).is_none());
+    }
+    // The construction is degenerate up to rounding: the exact stage must have been exercised.
+    assert!(
+        abstained > 100,
+        "only {abstained} abstentions: the inputs are not hard"
+    );
+}
+
+#[test]
+fn orient4_random_near_coplanar_dual_points() {
+    let mut rng = rng(11);
+    for _ in 0..20_000 {
+        let (a, b, c) = (
+            random_cap(&mut rng),
+            random_cap(&mut rng),
+            random_cap(&mut rng),
+        );
+        let (x, y) = (rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+        let z = rng.gen_range(-1.0..1.0) * 2f64.powi(rng.gen_range(-60..=0));
+        // d = x a + y b + z c, rounded, then scaled into the contract's range.
+        let d: Row = std::array::from_fn(|j| (x * a[j] + y * b[j] + z * c[j]) * 0.5);
+        check_orient4("near-coplanar", &a, &b, &c, &d);
+    }
+}
+
+#[test]
+fn orient4_filter_decides_generic_input() {
+    // A filter that always abstained would pass every test above; it must answer for generic
+    // input.
+    let mut rng = rng(12);
+    let before = exact_counts();
+    for _ in 0..10_000 {
+        let rows: [Row; 4] = std::array::from_fn(|_| random_cap(&mut rng));
+        assert!(orient4_filter(&rows[0], &rows[1], &rows[2], &rows[3]).is_some());
+        let cache = Orient4Cache::new(&rows[0], &rows[1], &rows[2]);
+        assert!(cache.orient4_filter(&rows[3]).is_some());
+        orient4(&rows[0], &rows[1], &rows[2], &rows[3]);
+    }
+    assert_eq!(exact_counts().since(&before), ExactCounts::default());
+}
+
+#[test]
+fn orient4_contract_beyond_a_counter_clockwise_facet_is_negative() {
+    let tetrahedron: [[f64; 3]; 4] = [[1., 1., 1.], [1., -1., -1.], [-1., 1., -1.], [-1., -1., 1.]];
+    let row = |p: [f64; 3], w: f64| [p[0] / 8.0, p[1] / 8.0, p[2] / 8.0, w / 8.0];
+    for (skip, &opposite) in tetrahedron.iter().enumerate() {
+        let mut facet: Vec<[f64; 3]> = (0..4)
+            .filter(|&k| k != skip)
+            .map(|k| tetrahedron[k])
+            .collect();
+        let sub = |p: [f64; 3], q: [f64; 3]| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+        let cross = |u: [f64; 3], v: [f64; 3]| {
+            [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ]
+        };
+        let mut normal = cross(sub(facet[1], facet[0]), sub(facet[2], facet[0]));
+        let towards = sub(opposite, facet[0]);
+        if normal[0] * towards[0] + normal[1] * towards[1] + normal[2] * towards[2] > 0.0 {
+            facet.swap(1, 2);
+            normal = normal.map(|x| -x);
+        }
+        let (a, b, c) = (row(facet[0], 1.0), row(facet[1], 1.0), row(facet[2], 1.0));
+        // The facet's centroid pushed outwards: (p0 + p1 + p2 + 3 n, 3).
+        let beyond =
+            std::array::from_fn(|k| facet[0][k] + facet[1][k] + facet[2][k] + 3.0 * normal[k]);
+        assert_eq!(
+            check_orient4("beyond", &a, &b, &c, &row(beyond, 3.0)),
+            Sign::Negative
+        );
+        assert_eq!(
+            check_orient4("beneath", &a, &b, &c, &row(opposite, 1.0)),
+            Sign::Positive
+        );
+        let reference = tetrahedron.map(|p| row(p, 1.0));
+        assert_eq!(
+            check_reference("own corner", &reference, &a, &b, &c),
+            Sign::Negative
+        );
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// orient3_minors_vanish.
+
+#[test]
+fn minors_vanish_exact_cases() {
+    let mut rng = rng(20);
+    for _ in 0..30 {
+        let (a, b) = (random_cap(&mut rng), random_cap(&mut rng));
+        let (p, q) = (dyadic_row(&mut rng), dyadic_row(&mut rng));
+        let s = dyadic(&mut rng);
+        // Dual points A + s (B - A) on one line, as rows (P, 1) / 4.
+        let point = |s: f64| -> Row {
+            std::array::from_fn(|j| {
+                if j == 3 {
+                    0.25
+                } else {
+                    (p[j] + s * (q[j] - p[j])) / 4.0
+                }
+            })
+        };
+        let sum: Row = std::array::from_fn(|j| p[j] + q[j]);
+        assert!(check_minors("repeated row", &a, &b, &a));
+        assert!(check_minors(
+            "row scaled by 2^-5",
+            &a,
+            &b,
+            &b.map(|x| x / 32.0)
+        ));
+        assert!(check_minors("row = p + q", &p, &q, &sum));
+        assert!(check_minors(
+            "collinear dyadic points",
+            &point(0.0),
+            &point(1.0),
+            &point(s)
+        ));
+        assert!(check_minors("zero row", &a, &[0.0; 4], &b));
+        assert!(!check_minors("random caps", &a, &b, &random_cap(&mut rng)));
+    }
+}
+
+#[test]
+fn minors_vanish_one_ulp_and_near_degenerate() {
+    let mut rng = rng(21);
+    for _ in 0..100 {
+        let (p, q) = (dyadic_row(&mut rng), dyadic_row(&mut rng));
+        let sum: Row = std::array::from_fn(|j| p[j] + q[j]);
+        for j in 0..4 {
+            for moved in [sum[j].next_up(), sum[j].next_down()] {
+                let mut r = sum;
+                r[j] = moved;
+                check_minors("one ulp off p + q", &p, &q, &r);
+            }
+        }
+    }
+    for _ in 0..10_000 {
+        let (a, b) = (random_cap(&mut rng), random_cap(&mut rng));
+        let (x, y) = (rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+        let c: Row = std::array::from_fn(|j| (x * a[j] + y * b[j]) * 0.5);
+        check_minors("planes through one line", &a, &b, &c);
+        let tiny = c.map(|x| x * 1e-300);
+        check_minors("planes through one line, 1e-300", &a, &b, &tiny);
+        let sub = c.map(|x| x * 2f64.powi(-1060));
+        check_minors("planes through one line, subnormal", &a, &b, &sub);
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// InteriorReference::orient.
+
+/// Four cap rows whose dual points are affinely independent (the constructor's requirement).
+fn reference_rows(rng: &mut ChaCha8Rng, cap: impl Fn(&mut ChaCha8Rng) -> Row) -> [Row; 4] {
+    loop {
+        let rows: [Row; 4] = std::array::from_fn(|_| cap(rng));
+        if expected_orient4(&rows[0], &rows[1], &rows[2], &rows[3]) != Sign::Zero {
+            return rows;
+        }
+    }
+}
+
+#[test]
+fn reference_exact_zeros_and_one_ulp() {
+    let mut rng = rng(30);
+    for _ in 0..40 {
+        // Dual points P_k with t = 1 and dyadic entries: v_h = (sum P_k, 4) is exact, and
+        // d = (a + v_h / 4) / 2 lies exactly in the span of a and v_h.
+        let reference = reference_rows(&mut rng, |rng| {
+            let p = dyadic_row(rng);
+            [p[0], p[1], p[2], 1.0]
+        });
+        let (a, b) = (dyadic_row(&mut rng), random_cap(&mut rng));
+        let centroid: Row =
+            std::array::from_fn(|j| reference.iter().map(|r| r[j]).sum::<f64>() / 4.0);
+        let d: Row = std::array::from_fn(|j| (a[j] + centroid[j]) / 2.0);
+        for rows in [[a, b, d], [a, b, a], [a, b, b.map(|x| x / 8.0)]] {
+            assert_eq!(
+                check_reference_permutations("exact zero", &reference, rows),
+                Sign::Zero
+            );
+        }
+        for j in 0..4 {
+            for moved in [d[j].next_up(), d[j].next_down()] {
+                let mut r = d;
+                r[j] = moved;
+                check_reference_permutations("one ulp from zero", &reference, [a, b, r]);
+            }
+        }
+    }
+}
+
+#[test]
+fn reference_random_and_near_degenerate() {
+    let mut rng = rng(31);
+    for _ in 0..300 {
+        let reference = reference_rows(&mut rng, random_cap);
+        let (a, b) = (random_cap(&mut rng), random_cap(&mut rng));
+        check_reference_permutations("random", &reference, [a, b, random_cap(&mut rng)]);
+        // d = x a + y b + z v, rounded: nearly in the span of a, b and v.
+        let v: Row = std::array::from_fn(|j| reference.iter().map(|r| r[j] / r[3]).sum());
+        let scale = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let (x, y) = (rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
+        let z = rng.gen_range(-0.5..0.5) / scale;
+        let d: Row = std::array::from_fn(|j| x * a[j] + y * b[j] + z * v[j]);
+        check_reference_permutations("near-degenerate", &reference, [a, b, d]);
+    }
+}
+
+#[test]
+fn reference_caps_near_right_angle() {
+    let mut rng = rng(32);
+    let near_right_angle = |rng: &mut ChaCha8Rng| {
+        let [x, y, z] = unit_vector(rng);
+        let r = NEAR_RIGHT_ANGLE - f64::from(rng.gen_range(0..1000)) * 1e-16;
+        [x, y, z, r.cos()]
+    };
+    for _ in 0..200 {
+        let reference = reference_rows(&mut rng, near_right_angle);
+        let (a, b) = (near_right_angle(&mut rng), near_right_angle(&mut rng));
+        check_reference_permutations("near pi/2", &reference, [a, b, near_right_angle(&mut rng)]);
+        let p = unit_vector(&mut rng).map(|x| x * 1e-16);
+        let d = cap_through(&mut rng, p);
+        check_reference("near pi/2, planes near one point", &reference, &a, &b, &d);
+        let tiny = d.map(|x| x * 1e-300);
+        check_reference("near pi/2, tiny row", &reference, &a, &b, &tiny);
+    }
+}
