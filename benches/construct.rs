@@ -115,7 +115,11 @@ fn peak_heap<T>(work: impl FnOnce() -> T) -> (T, isize) {
 fn selected<'a>(variable: &str, all: &[&'a str]) -> Vec<&'a str> {
     match std::env::var(variable) {
         Ok(list) => {
-            let wanted: Vec<&str> = list.split(',').map(str::trim).collect();
+            let wanted: Vec<&str> = list
+                .split(',')
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .collect();
             for name in &wanted {
                 if !all.contains(name) {
                     eprintln!("{variable}: unknown entry {name:?} (known: {all:?})");
