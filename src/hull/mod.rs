@@ -1,9 +1,62 @@
-//! placeholder: the owner of this module replaces this file.
-use crate::diagram::DualComplex;
-use crate::planes::Planes;
+//! Algorithm 2: the convex hull of the dual points `P_i* = c_i / t_i`, whose face structure is
+//! the diagram (MATH.md section 2).
+//!
+//! The hull is found from the homogeneous rows `h_i` with exact predicates only:
+//!
+//! 1. the distinct planes are put in a spatially coherent random order
+//!    ([`insertion_order`]);
+//! 2. an initial simplex is searched exactly: two points, a third not on their line, a fourth
+//!    not on their plane. When there is no third point the hull is a segment, when there is no
+//!    fourth it is a flat polygon ([`flat`]);
+//! 3. otherwise the remaining points are inserted one by one into a triangulated hull
+//!    ([`triangulation`]): a walk from the last new triangle finds a triangle that sees the
+//!    point (or proves that the point is inside the hull), the visible region is replaced by a
+//!    cone of new triangles to the point;
+//! 4. adjacent coplanar triangles are merged into polygon facets, and points that ended up
+//!    inside a facet or on an edge are dropped: their cells are empty.
 
-/// The face structure of conv(G*) of the distinct planes of `planes`.
+mod flat;
+mod triangulation;
+
+#[cfg(test)]
+mod tests;
+
+use crate::diagram::DualComplex;
+use crate::planes::{insertion_order, Planes};
+use crate::predicates::{orient3_minors_vanish, orient4, Sign};
+
+/// Seed of the insertion order. The order changes only the running time, never the result.
+const ORDER_SEED: u64 = 0x5eed_4a11_c0de_0002;
+
+/// The face structure of conv(G*) of the distinct planes of `planes` (duplicates are already
+/// grouped by [`Planes`]; only owners appear in the result).
 pub fn dual_complex(planes: &Planes) -> DualComplex {
-    let _ = planes;
-    todo!()
+    let distinct = planes.distinct();
+    assert!(!distinct.is_empty(), "bug: dual_complex of no planes");
+    if distinct.len() == 1 {
+        return DualComplex::Point {
+            generator: distinct[0],
+        };
+    }
+    let order = insertion_order(planes, &distinct, ORDER_SEED);
+    let row = |i: u32| planes.row(i);
+    let (a, b) = (order[0], order[1]);
+    let Some(c) = order[2..]
+        .iter()
+        .copied()
+        .find(|&c| !orient3_minors_vanish(row(a), row(b), row(c)))
+    else {
+        return DualComplex::Segment {
+            ends: flat::segment_ends(planes, &order),
+        };
+    };
+    let Some(d) = order[2..]
+        .iter()
+        .copied()
+        .find(|&d| orient4(row(a), row(b), row(c), row(d)) != Sign::Zero)
+    else {
+        let (corners, axis) = flat::polygon(planes, &order, [a, b, c]);
+        return DualComplex::Polygon { corners, axis };
+    };
+    DualComplex::Polytope(triangulation::hull(planes, &order, [a, b, c, d]))
 }

@@ -1,0 +1,389 @@
+//! The incremental triangulated hull of full-dimensional dual point sets, and its conversion
+//! into polygon facets.
+//!
+//! Storage is a flat triangle array (corners, neighbour per edge, a cached `orient4` filter)
+//! over local point ids in insertion order, with a free list for the slots of deleted
+//! triangles. Invariants between insertions:
+//!
+//! - every live triangle `(a, b, c)` is counter-clockwise seen from outside: every inserted
+//!   point `d` gives `orient4(a, b, c, d)` `Positive` or `Zero`;
+//! - `neighbor[t][k]` is the live triangle on the other side of the edge from corner `k` to
+//!   corner `k + 1`, which runs the other way round in it;
+//! - the triangles form a closed surface, the boundary of the hull of the inserted points.
+//!   Coplanar neighbours are allowed (flat facets end up triangulated) and are merged at the
+//!   end.
+
+use crate::diagram::FacetComplex;
+use crate::planes::{splitmix64, Planes};
+use crate::predicates::{orient4, InteriorReference, Orient4Cache, Row, Sign};
+
+/// Corner value of a deleted triangle slot.
+const DEAD: u32 = u32::MAX;
+/// Marks an unset entry of a per-vertex or per-triangle table.
+const UNSET: u32 = u32::MAX;
+
+struct Triangulation {
+    /// Rows of the points, indexed by local id (insertion order).
+    rows: Vec<Row>,
+    corners: Vec<[u32; 3]>,
+    neighbors: Vec<[u32; 3]>,
+    /// `orient4` filter of each triangle's plane.
+    caches: Vec<Orient4Cache>,
+    free: Vec<u32>,
+    /// Per-triangle mark: `2 * epoch + 1` visible from the point being inserted, `2 * epoch`
+    /// tested and not visible; anything else: not tested yet.
+    marks: Vec<u32>,
+    epoch: u32,
+    reference: InteriorReference,
+    /// Walk state: seeds the random edge order.
+    random: u64,
+    /// The newest triangle, where the next walk starts.
+    last: u32,
+    /// Per-vertex scratch: the new triangle whose first corner is that vertex.
+    starting_at: Vec<u32>,
+    /// Scratch lists reused across insertions.
+    visible: Vec<u32>,
+    horizon: Vec<(u32, u32, u32, usize)>,
+    created: Vec<u32>,
+}
+
+/// The hull of the points `order` (distinct planes, in insertion order), given four of them,
+/// `simplex`, whose dual points are affinely independent. Returns its merged polygon facets in
+/// generator ids.
+pub(super) fn hull(planes: &Planes, order: &[u32], simplex: [u32; 4]) -> FacetComplex {
+    // Local ids: the simplex first, then everything else in insertion order.
+    let mut ids: Vec<u32> = Vec::with_capacity(order.len());
+    ids.extend_from_slice(&simplex);
+    ids.extend(order.iter().copied().filter(|i| !simplex.contains(i)));
+    let rows: Vec<Row> = ids.iter().map(|&i| *planes.row(i)).collect();
+    let mut triangulation = Triangulation::new(rows);
+    for p in 4..ids.len() as u32 {
+        triangulation.insert(p);
+    }
+    triangulation.facets(&ids)
+}
+
+impl Triangulation {
+    /// The tetrahedron on local points 0..4, oriented counter-clockwise from outside.
+    fn new(rows: Vec<Row>) -> Triangulation {
+        let n = rows.len();
+        assert!(
+            n < (1 << 30),
+            "bug: too many points for 32-bit triangle marks"
+        );
+        let reference = InteriorReference::new([rows[0], rows[1], rows[2], rows[3]]);
+        let capacity = 2 * n;
+        let mut t = Triangulation {
+            rows,
+            corners: Vec::with_capacity(capacity),
+            neighbors: Vec::with_capacity(capacity),
+            caches: Vec::with_capacity(capacity),
+            free: Vec::new(),
+            marks: Vec::with_capacity(capacity),
+            epoch: 1,
+            reference,
+            random: 0x243f_6a88_85a3_08d3,
+            last: 0,
+            starting_at: vec![UNSET; n],
+            visible: Vec::new(),
+            horizon: Vec::new(),
+            created: Vec::new(),
+        };
+        // With orient4(a, b, c, d) Positive, d is beneath (a, b, c) and the faces below are
+        // counter-clockwise from outside (each is an even permutation away from a, b, c, d
+        // with its opposite corner last).
+        let (a, b, c, d) = match orient4(&t.rows[0], &t.rows[1], &t.rows[2], &t.rows[3]) {
+            Sign::Positive => (0, 1, 2, 3),
+            Sign::Negative => (0, 2, 1, 3),
+            Sign::Zero => panic!("bug: initial simplex is flat"),
+        };
+        let faces = [[a, b, c], [a, c, d], [a, d, b], [b, d, c]];
+        for face in faces {
+            t.allocate(face);
+        }
+        // Each directed edge x -> y of one face is y -> x in exactly one other face.
+        for f in 0..4 {
+            for k in 0..3 {
+                let (x, y) = (faces[f][k], faces[f][(k + 1) % 3]);
+                let (g, _) = (0..4)
+                    .flat_map(|g| (0..3).map(move |j| (g, j)))
+                    .find(|&(g, j)| faces[g][j] == y && faces[g][(j + 1) % 3] == x)
+                    .expect("bug: tetrahedron edge without a twin");
+                t.neighbors[f][k] = g as u32;
+            }
+        }
+        t
+    }
+
+    fn row(&self, p: u32) -> &Row {
+        &self.rows[p as usize]
+    }
+
+    /// A new triangle slot with these corners (neighbours to be set by the caller).
+    fn allocate(&mut self, corners: [u32; 3]) -> u32 {
+        let cache = Orient4Cache::new(
+            self.row(corners[0]),
+            self.row(corners[1]),
+            self.row(corners[2]),
+        );
+        match self.free.pop() {
+            Some(t) => {
+                let slot = t as usize;
+                self.corners[slot] = corners;
+                self.caches[slot] = cache;
+                self.marks[slot] = 0;
+                t
+            }
+            None => {
+                self.corners.push(corners);
+                self.neighbors.push([UNSET; 3]);
+                self.caches.push(cache);
+                self.marks.push(0);
+                (self.corners.len() - 1) as u32
+            }
+        }
+    }
+
+    /// `orient4` of triangle `t` with point `p` (exact; `Negative` = `p` strictly beyond).
+    #[inline]
+    fn side(&self, t: u32, p: u32) -> Sign {
+        let [a, b, c] = self.corners[t as usize];
+        self.caches[t as usize].orient4(self.row(a), self.row(b), self.row(c), self.row(p))
+    }
+
+    /// Insert local point `p`: nothing happens when it is inside the hull or on its boundary.
+    fn insert(&mut self, p: u32) {
+        let Some(seen) = self.find_visible(p) else {
+            return;
+        };
+        self.epoch += 1;
+        let (visible_mark, hidden_mark) = (2 * self.epoch + 1, 2 * self.epoch);
+
+        // The visible region is connected: a search from `seen` over visible triangles.
+        self.visible.clear();
+        self.horizon.clear();
+        self.visible.push(seen);
+        self.marks[seen as usize] = visible_mark;
+        let mut next = 0;
+        while next < self.visible.len() {
+            let t = self.visible[next];
+            next += 1;
+            for k in 0..3 {
+                let u = self.neighbors[t as usize][k];
+                let mark = self.marks[u as usize];
+                if mark == visible_mark {
+                    continue;
+                }
+                if mark != hidden_mark {
+                    if self.side(u, p) == Sign::Negative {
+                        self.marks[u as usize] = visible_mark;
+                        self.visible.push(u);
+                        continue;
+                    }
+                    self.marks[u as usize] = hidden_mark;
+                }
+                let corners = self.corners[t as usize];
+                let back = (0..3)
+                    .find(|&j| self.neighbors[u as usize][j] == t)
+                    .expect("bug: neighbour relation is not symmetric");
+                self.horizon
+                    .push((corners[k], corners[(k + 1) % 3], u, back));
+            }
+        }
+
+        for &t in &self.visible {
+            self.corners[t as usize] = [DEAD; 3];
+            self.free.push(t);
+        }
+
+        // One triangle (a, b, p) per horizon edge a -> b, glued to the kept triangle across
+        // the edge and to its two new neighbours.
+        self.created.clear();
+        for h in 0..self.horizon.len() {
+            let (a, b, kept, back) = self.horizon[h];
+            let t = self.allocate([a, b, p]);
+            self.neighbors[t as usize][0] = kept;
+            self.neighbors[kept as usize][back] = t;
+            debug_assert_eq!(self.starting_at[a as usize], UNSET, "bug: pinched horizon");
+            self.starting_at[a as usize] = t;
+            self.created.push(t);
+        }
+        for &t in &self.created {
+            let b = self.corners[t as usize][1];
+            let after = self.starting_at[b as usize];
+            debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
+            self.neighbors[t as usize][1] = after;
+            self.neighbors[after as usize][2] = t;
+        }
+        for &t in &self.created {
+            let a = self.corners[t as usize][0];
+            self.starting_at[a as usize] = UNSET;
+        }
+        self.last = *self.created.last().expect("bug: empty horizon");
+    }
+
+    /// A triangle that sees `p` strictly, or `None` when `p` is inside the hull or on it.
+    ///
+    /// Walk from the newest triangle towards `p` as seen from the interior reference point
+    /// `v`: leave a triangle that does not see `p` across an edge whose plane through `v`
+    /// separates the triangle from `p`. When no edge does, the ray from `v` to `p` meets this
+    /// triangle, which does not see `p`, so `p` is not outside. Random edge order breaks the
+    /// cycles a visibility walk can run into; a step cap falls back to a full scan.
+    fn find_visible(&mut self, p: u32) -> Option<u32> {
+        let cap = 64 + 4 * (self.corners.len() as f64).sqrt() as usize;
+        let mut t = self.last;
+        let mut entered_by = 3;
+        for _ in 0..cap {
+            if self.side(t, p) == Sign::Negative {
+                return Some(t);
+            }
+            let corners = self.corners[t as usize];
+            let start = (splitmix64(&mut self.random) % 3) as usize;
+            let mut moved = false;
+            for e in 0..3 {
+                let k = (start + e) % 3;
+                if k == entered_by {
+                    continue;
+                }
+                let (a, b) = (corners[k], corners[(k + 1) % 3]);
+                if self.reference.orient(self.row(a), self.row(b), self.row(p)) == Sign::Positive {
+                    let u = self.neighbors[t as usize][k];
+                    entered_by = (0..3)
+                        .find(|&j| self.neighbors[u as usize][j] == t)
+                        .expect("bug: neighbour relation is not symmetric");
+                    t = u;
+                    moved = true;
+                    break;
+                }
+            }
+            if !moved {
+                return None;
+            }
+        }
+        (0..self.corners.len() as u32)
+            .filter(|&t| self.corners[t as usize][0] != DEAD)
+            .find(|&t| self.side(t, p) == Sign::Negative)
+    }
+
+    /// Merge coplanar neighbours into polygon facets, drop corners that are not hull vertices,
+    /// and translate local ids to generators `ids`.
+    fn facets(self, ids: &[u32]) -> FacetComplex {
+        let slots = self.corners.len();
+        // Merged facet of every live triangle, numbered in slot order of first triangles.
+        let mut facet_of = vec![UNSET; slots];
+        let mut members: Vec<u32> = Vec::with_capacity(slots);
+        let mut member_start: Vec<u32> = Vec::with_capacity(slots + 1);
+        for first in 0..slots as u32 {
+            if self.corners[first as usize][0] == DEAD || facet_of[first as usize] != UNSET {
+                continue;
+            }
+            let facet = member_start.len() as u32;
+            member_start.push(members.len() as u32);
+            facet_of[first as usize] = facet;
+            let mut next = members.len();
+            members.push(first);
+            while next < members.len() {
+                let t = members[next];
+                next += 1;
+                let corners = self.corners[t as usize];
+                for k in 0..3 {
+                    let u = self.neighbors[t as usize][k];
+                    if facet_of[u as usize] != UNSET {
+                        // Already in a facet: this one, or one that tested t and found it not
+                        // coplanar.
+                        continue;
+                    }
+                    let far = self.corners[u as usize]
+                        .into_iter()
+                        .find(|&x| x != corners[k] && x != corners[(k + 1) % 3])
+                        .expect("bug: neighbour shares all corners");
+                    if self.side(t, far) == Sign::Zero {
+                        facet_of[u as usize] = facet;
+                        members.push(u);
+                    }
+                }
+            }
+        }
+        member_start.push(members.len() as u32);
+
+        let mut complex = FacetComplex::new();
+        complex.offsets.reserve(member_start.len());
+        complex.corners.reserve(members.len() + 2);
+        complex.across.reserve(members.len() + 2);
+        let mut boundary: Vec<(u32, u32)> = Vec::new();
+        for facet in 0..member_start.len() - 1 {
+            let range = member_start[facet] as usize..member_start[facet + 1] as usize;
+            if range.len() == 1 {
+                let t = members[range.start] as usize;
+                let corners = self.corners[t].map(|x| ids[x as usize]);
+                let across = self.neighbors[t].map(|u| facet_of[u as usize]);
+                complex.push_facet(&corners, &across);
+                continue;
+            }
+            self.boundary_cycle(&members[range], facet as u32, &facet_of, &mut boundary);
+            // A boundary point whose two boundary edges border the same facet lies inside that
+            // hull edge (two facets of a convex polytope share at most one segment): drop it.
+            let m = boundary.len();
+            let start = complex.corners.len();
+            for k in 0..m {
+                let before = boundary[(k + m - 1) % m].1;
+                let (corner, across) = boundary[k];
+                if before != across {
+                    complex.corners.push(ids[corner as usize]);
+                    complex.across.push(across);
+                }
+            }
+            assert!(
+                complex.corners.len() - start >= 3,
+                "bug: merged facet with fewer than three corners"
+            );
+            complex.offsets.push(complex.corners.len() as u32);
+        }
+        complex
+    }
+
+    /// The boundary of one merged facet (its triangles `members`) as `(start point, facet
+    /// across)` per boundary edge, in counter-clockwise order from outside.
+    fn boundary_cycle(
+        &self,
+        members: &[u32],
+        facet: u32,
+        facet_of: &[u32],
+        boundary: &mut Vec<(u32, u32)>,
+    ) {
+        boundary.clear();
+        let (t0, k0) = members
+            .iter()
+            .find_map(|&t| {
+                (0..3)
+                    .find(|&k| facet_of[self.neighbors[t as usize][k] as usize] != facet)
+                    .map(|k| (t, k))
+            })
+            .expect("bug: merged facet without boundary");
+        let (mut t, mut k) = (t0, k0);
+        loop {
+            let u = self.neighbors[t as usize][k];
+            boundary.push((self.corners[t as usize][k], facet_of[u as usize]));
+            // Turn around the edge's end point inside the facet to the next boundary edge.
+            let end = self.corners[t as usize][(k + 1) % 3];
+            k = (k + 1) % 3;
+            loop {
+                let u = self.neighbors[t as usize][k];
+                if facet_of[u as usize] != facet {
+                    break;
+                }
+                t = u;
+                k = (0..3)
+                    .find(|&j| self.corners[t as usize][j] == end)
+                    .expect("bug: neighbour does not contain the shared corner");
+            }
+            if (t, k) == (t0, k0) {
+                break;
+            }
+            assert!(
+                boundary.len() <= 3 * members.len(),
+                "bug: facet boundary does not close"
+            );
+        }
+    }
+}
