@@ -494,3 +494,27 @@ fn large_equal_caps_and_grids_finish() {
     let (diagram, _) = check(&grid, 31);
     assert_eq!(diagram.nonempty_count(), grid.len());
 }
+
+#[test]
+fn many_points_in_one_plane_make_one_facet() {
+    // 20,000 dual points exactly on the plane z = 1 (row (t x, t y, t, t) has P*_z = 1), over
+    // one point below: a pyramid whose base is one facet of very high degree, grown by
+    // coplanar triangles during the insertion.
+    let mut rng = ChaCha8Rng::seed_from_u64(18);
+    let mut rows = vec![row_of_dual_point([0.0, 0.0, -1.0])];
+    for _ in 0..20_000 {
+        let (x, y): (f64, f64) = (rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+        let t = 1.0 / (x * x + y * y + 1.0).sqrt();
+        rows.push([t * x, t * y, t, t]);
+    }
+    let (diagram, complex) = check_planes(Planes::from_rows(rows), 18, true);
+    let DualComplex::Polytope(facets) = complex else {
+        panic!("pyramid: {complex:?}");
+    };
+    let base = (0..facets.facet_count())
+        .map(|f| facet(&facets, f).len())
+        .max()
+        .unwrap();
+    assert_eq!(base + 1, diagram.nonempty_count());
+    assert_eq!(facets.facet_count(), base + 1);
+}

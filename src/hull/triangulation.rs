@@ -19,16 +19,27 @@ use crate::predicates::{orient4, InteriorReference, Orient4Cache, Row, Sign};
 
 /// Corner value of a deleted triangle slot.
 const DEAD: u32 = u32::MAX;
+/// Mark of a triangle collected into a merged facet (insertion marks stay below it).
+const MEMBER: u32 = u32::MAX;
 /// Marks an unset entry of a per-vertex or per-triangle table.
 const UNSET: u32 = u32::MAX;
+
+/// One triangle, in one 64-byte cache line: what a walk step or a visibility test reads.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Triangle {
+    /// Corners (local point ids), counter-clockwise from outside; `[DEAD; 3]` for a free slot.
+    corners: [u32; 3],
+    /// `neighbors[k]`: the triangle across the edge from `corners[k]` to `corners[k + 1]`.
+    neighbors: [u32; 3],
+    /// `orient4` filter of the triangle's plane.
+    cache: Orient4Cache,
+}
 
 struct Triangulation {
     /// Rows of the points, indexed by local id (insertion order).
     rows: Vec<Row>,
-    corners: Vec<[u32; 3]>,
-    neighbors: Vec<[u32; 3]>,
-    /// `orient4` filter of each triangle's plane.
-    caches: Vec<Orient4Cache>,
+    triangles: Vec<Triangle>,
     free: Vec<u32>,
     /// Per-triangle mark: `2 * epoch + 1` visible from the point being inserted, `2 * epoch`
     /// tested and not visible; anything else: not tested yet.
@@ -75,9 +86,7 @@ impl Triangulation {
         let capacity = 2 * n;
         let mut t = Triangulation {
             rows,
-            corners: Vec::with_capacity(capacity),
-            neighbors: Vec::with_capacity(capacity),
-            caches: Vec::with_capacity(capacity),
+            triangles: Vec::with_capacity(capacity),
             free: Vec::new(),
             marks: Vec::with_capacity(capacity),
             epoch: 1,
@@ -109,7 +118,7 @@ impl Triangulation {
                     .flat_map(|g| (0..3).map(move |j| (g, j)))
                     .find(|&(g, j)| faces[g][j] == y && faces[g][(j + 1) % 3] == x)
                     .expect("bug: tetrahedron edge without a twin");
-                t.neighbors[f][k] = g as u32;
+                t.triangles[f].neighbors[k] = g as u32;
             }
         }
         t
@@ -121,25 +130,25 @@ impl Triangulation {
 
     /// A new triangle slot with these corners (neighbours to be set by the caller).
     fn allocate(&mut self, corners: [u32; 3]) -> u32 {
-        let cache = Orient4Cache::new(
-            self.row(corners[0]),
-            self.row(corners[1]),
-            self.row(corners[2]),
-        );
+        let triangle = Triangle {
+            corners,
+            neighbors: [UNSET; 3],
+            cache: Orient4Cache::new(
+                self.row(corners[0]),
+                self.row(corners[1]),
+                self.row(corners[2]),
+            ),
+        };
         match self.free.pop() {
             Some(t) => {
-                let slot = t as usize;
-                self.corners[slot] = corners;
-                self.caches[slot] = cache;
-                self.marks[slot] = 0;
+                self.triangles[t as usize] = triangle;
+                self.marks[t as usize] = 0;
                 t
             }
             None => {
-                self.corners.push(corners);
-                self.neighbors.push([UNSET; 3]);
-                self.caches.push(cache);
+                self.triangles.push(triangle);
                 self.marks.push(0);
-                (self.corners.len() - 1) as u32
+                (self.triangles.len() - 1) as u32
             }
         }
     }
@@ -147,8 +156,11 @@ impl Triangulation {
     /// `orient4` of triangle `t` with point `p` (exact; `Negative` = `p` strictly beyond).
     #[inline]
     fn side(&self, t: u32, p: u32) -> Sign {
-        let [a, b, c] = self.corners[t as usize];
-        self.caches[t as usize].orient4(self.row(a), self.row(b), self.row(c), self.row(p))
+        let triangle = &self.triangles[t as usize];
+        let [a, b, c] = triangle.corners;
+        triangle
+            .cache
+            .orient4(self.row(a), self.row(b), self.row(c), self.row(p))
     }
 
     /// Insert local point `p`: nothing happens when it is inside the hull or on its boundary.
@@ -169,7 +181,7 @@ impl Triangulation {
             let t = self.visible[next];
             next += 1;
             for k in 0..3 {
-                let u = self.neighbors[t as usize][k];
+                let u = self.triangles[t as usize].neighbors[k];
                 let mark = self.marks[u as usize];
                 if mark == visible_mark {
                     continue;
@@ -182,9 +194,9 @@ impl Triangulation {
                     }
                     self.marks[u as usize] = hidden_mark;
                 }
-                let corners = self.corners[t as usize];
+                let corners = self.triangles[t as usize].corners;
                 let back = (0..3)
-                    .find(|&j| self.neighbors[u as usize][j] == t)
+                    .find(|&j| self.triangles[u as usize].neighbors[j] == t)
                     .expect("bug: neighbour relation is not symmetric");
                 self.horizon
                     .push((corners[k], corners[(k + 1) % 3], u, back));
@@ -192,7 +204,7 @@ impl Triangulation {
         }
 
         for &t in &self.visible {
-            self.corners[t as usize] = [DEAD; 3];
+            self.triangles[t as usize].corners = [DEAD; 3];
             self.free.push(t);
         }
 
@@ -202,21 +214,21 @@ impl Triangulation {
         for h in 0..self.horizon.len() {
             let (a, b, kept, back) = self.horizon[h];
             let t = self.allocate([a, b, p]);
-            self.neighbors[t as usize][0] = kept;
-            self.neighbors[kept as usize][back] = t;
+            self.triangles[t as usize].neighbors[0] = kept;
+            self.triangles[kept as usize].neighbors[back] = t;
             debug_assert_eq!(self.starting_at[a as usize], UNSET, "bug: pinched horizon");
             self.starting_at[a as usize] = t;
             self.created.push(t);
         }
         for &t in &self.created {
-            let b = self.corners[t as usize][1];
+            let b = self.triangles[t as usize].corners[1];
             let after = self.starting_at[b as usize];
             debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
-            self.neighbors[t as usize][1] = after;
-            self.neighbors[after as usize][2] = t;
+            self.triangles[t as usize].neighbors[1] = after;
+            self.triangles[after as usize].neighbors[2] = t;
         }
         for &t in &self.created {
-            let a = self.corners[t as usize][0];
+            let a = self.triangles[t as usize].corners[0];
             self.starting_at[a as usize] = UNSET;
         }
         self.last = *self.created.last().expect("bug: empty horizon");
@@ -225,19 +237,23 @@ impl Triangulation {
     /// A triangle that sees `p` strictly, or `None` when `p` is inside the hull or on it.
     ///
     /// Walk from the newest triangle towards `p` as seen from the interior reference point
-    /// `v`: leave a triangle that does not see `p` across an edge whose plane through `v`
-    /// separates the triangle from `p`. When no edge does, the ray from `v` to `p` meets this
-    /// triangle, which does not see `p`, so `p` is not outside. Random edge order breaks the
-    /// cycles a visibility walk can run into; a step cap falls back to a full scan.
+    /// `v`: leave a triangle across an edge whose plane through `v` separates the triangle from
+    /// `p`. When no edge does, `p` is in the closed cone from `v` over this triangle; if `p` is
+    /// outside, the ray from `v` to `p` leaves the hull through this triangle, so the triangle
+    /// sees `p`: one exact test decides. On the way, a triangle that the floating-point filter
+    /// alone proves visible ends the walk early (coplanar triangles, whose test is exactly zero,
+    /// cost no exact evaluation). Random edge order breaks the cycles a visibility walk can
+    /// run into; a step cap falls back to a full scan.
     fn find_visible(&mut self, p: u32) -> Option<u32> {
-        let cap = 64 + 4 * (self.corners.len() as f64).sqrt() as usize;
+        let cap = 64 + 4 * (self.triangles.len() as f64).sqrt() as usize;
         let mut t = self.last;
         let mut entered_by = 3;
         for _ in 0..cap {
-            if self.side(t, p) == Sign::Negative {
+            let filter = self.triangles[t as usize].cache.orient4_filter(self.row(p));
+            if filter == Some(Sign::Negative) {
                 return Some(t);
             }
-            let corners = self.corners[t as usize];
+            let corners = self.triangles[t as usize].corners;
             let start = (splitmix64(&mut self.random) % 3) as usize;
             let mut moved = false;
             for e in 0..3 {
@@ -247,9 +263,9 @@ impl Triangulation {
                 }
                 let (a, b) = (corners[k], corners[(k + 1) % 3]);
                 if self.reference.orient(self.row(a), self.row(b), self.row(p)) == Sign::Positive {
-                    let u = self.neighbors[t as usize][k];
+                    let u = self.triangles[t as usize].neighbors[k];
                     entered_by = (0..3)
-                        .find(|&j| self.neighbors[u as usize][j] == t)
+                        .find(|&j| self.triangles[u as usize].neighbors[j] == t)
                         .expect("bug: neighbour relation is not symmetric");
                     t = u;
                     moved = true;
@@ -257,70 +273,92 @@ impl Triangulation {
                 }
             }
             if !moved {
-                return None;
+                return (self.side(t, p) == Sign::Negative).then_some(t);
             }
         }
-        (0..self.corners.len() as u32)
-            .filter(|&t| self.corners[t as usize][0] != DEAD)
+        (0..self.triangles.len() as u32)
+            .filter(|&t| self.triangles[t as usize].corners[0] != DEAD)
             .find(|&t| self.side(t, p) == Sign::Negative)
     }
 
     /// Merge coplanar neighbours into polygon facets, drop corners that are not hull vertices,
     /// and translate local ids to generators `ids`.
-    fn facets(self, ids: &[u32]) -> FacetComplex {
-        let slots = self.corners.len();
-        // Merged facet of every live triangle, numbered in slot order of first triangles.
+    fn facets(mut self, ids: &[u32]) -> FacetComplex {
+        let slots = self.triangles.len();
+        let live = |t: usize| self.triangles[t].corners[0] != DEAD;
+        // Union-find over triangles joined by coplanar neighbours; every edge is tested once,
+        // from its triangle with the smaller slot.
+        let mut parent: Vec<u32> = (0..slots as u32).collect();
+        let root = |parent: &mut Vec<u32>, mut t: u32| {
+            while parent[t as usize] != t {
+                let up = parent[parent[t as usize] as usize];
+                parent[t as usize] = up;
+                t = up;
+            }
+            t
+        };
+        for t in (0..slots).filter(|&t| live(t)) {
+            let triangle = &self.triangles[t];
+            for k in 0..3 {
+                let u = triangle.neighbors[k];
+                if (u as usize) < t {
+                    continue;
+                }
+                let (a, b) = (triangle.corners[k], triangle.corners[(k + 1) % 3]);
+                let far = self.triangles[u as usize]
+                    .corners
+                    .into_iter()
+                    .find(|&x| x != a && x != b)
+                    .expect("bug: neighbour shares all corners");
+                if self.side(t as u32, far) == Sign::Zero {
+                    let (rt, ru) = (root(&mut parent, t as u32), root(&mut parent, u));
+                    parent[rt.max(ru) as usize] = rt.min(ru);
+                }
+            }
+        }
+        // Facets numbered in slot order of their first triangle (the union-find root).
         let mut facet_of = vec![UNSET; slots];
-        let mut members: Vec<u32> = Vec::with_capacity(slots);
-        let mut member_start: Vec<u32> = Vec::with_capacity(slots + 1);
-        for first in 0..slots as u32 {
-            if self.corners[first as usize][0] == DEAD || facet_of[first as usize] != UNSET {
+        let mut first_triangle: Vec<u32> = Vec::with_capacity(slots);
+        for t in (0..slots).filter(|&t| live(t)) {
+            let r = root(&mut parent, t as u32) as usize;
+            if facet_of[r] == UNSET {
+                facet_of[r] = first_triangle.len() as u32;
+                first_triangle.push(r as u32);
+            }
+            facet_of[t] = facet_of[r];
+        }
+        drop(parent);
+
+        let mut complex = FacetComplex::new();
+        complex.offsets.reserve(first_triangle.len());
+        complex.corners.reserve(3 * first_triangle.len());
+        complex.across.reserve(3 * first_triangle.len());
+        let mut members: Vec<u32> = Vec::new();
+        let mut boundary: Vec<(u32, u32)> = Vec::new();
+        for (facet, &first) in first_triangle.iter().enumerate() {
+            let facet = facet as u32;
+            let triangle = &self.triangles[first as usize];
+            let across = triangle.neighbors.map(|u| facet_of[u as usize]);
+            if !across.contains(&facet) {
+                complex.push_facet(&triangle.corners.map(|x| ids[x as usize]), &across);
                 continue;
             }
-            let facet = member_start.len() as u32;
-            member_start.push(members.len() as u32);
-            facet_of[first as usize] = facet;
-            let mut next = members.len();
+            // The insertion marks are free now: MEMBER marks triangles already collected.
+            members.clear();
             members.push(first);
+            self.marks[first as usize] = MEMBER;
+            let mut next = 0;
             while next < members.len() {
                 let t = members[next];
                 next += 1;
-                let corners = self.corners[t as usize];
-                for k in 0..3 {
-                    let u = self.neighbors[t as usize][k];
-                    if facet_of[u as usize] != UNSET {
-                        // Already in a facet: this one, or one that tested t and found it not
-                        // coplanar.
-                        continue;
-                    }
-                    let far = self.corners[u as usize]
-                        .into_iter()
-                        .find(|&x| x != corners[k] && x != corners[(k + 1) % 3])
-                        .expect("bug: neighbour shares all corners");
-                    if self.side(t, far) == Sign::Zero {
-                        facet_of[u as usize] = facet;
+                for u in self.triangles[t as usize].neighbors {
+                    if facet_of[u as usize] == facet && self.marks[u as usize] != MEMBER {
+                        self.marks[u as usize] = MEMBER;
                         members.push(u);
                     }
                 }
             }
-        }
-        member_start.push(members.len() as u32);
-
-        let mut complex = FacetComplex::new();
-        complex.offsets.reserve(member_start.len());
-        complex.corners.reserve(members.len() + 2);
-        complex.across.reserve(members.len() + 2);
-        let mut boundary: Vec<(u32, u32)> = Vec::new();
-        for facet in 0..member_start.len() - 1 {
-            let range = member_start[facet] as usize..member_start[facet + 1] as usize;
-            if range.len() == 1 {
-                let t = members[range.start] as usize;
-                let corners = self.corners[t].map(|x| ids[x as usize]);
-                let across = self.neighbors[t].map(|u| facet_of[u as usize]);
-                complex.push_facet(&corners, &across);
-                continue;
-            }
-            self.boundary_cycle(&members[range], facet as u32, &facet_of, &mut boundary);
+            self.boundary_cycle(&members, facet, &facet_of, &mut boundary);
             // A boundary point whose two boundary edges border the same facet lies inside that
             // hull edge (two facets of a convex polytope share at most one segment): drop it.
             let m = boundary.len();
@@ -356,25 +394,25 @@ impl Triangulation {
             .iter()
             .find_map(|&t| {
                 (0..3)
-                    .find(|&k| facet_of[self.neighbors[t as usize][k] as usize] != facet)
+                    .find(|&k| facet_of[self.triangles[t as usize].neighbors[k] as usize] != facet)
                     .map(|k| (t, k))
             })
             .expect("bug: merged facet without boundary");
         let (mut t, mut k) = (t0, k0);
         loop {
-            let u = self.neighbors[t as usize][k];
-            boundary.push((self.corners[t as usize][k], facet_of[u as usize]));
+            let u = self.triangles[t as usize].neighbors[k];
+            boundary.push((self.triangles[t as usize].corners[k], facet_of[u as usize]));
             // Turn around the edge's end point inside the facet to the next boundary edge.
-            let end = self.corners[t as usize][(k + 1) % 3];
+            let end = self.triangles[t as usize].corners[(k + 1) % 3];
             k = (k + 1) % 3;
             loop {
-                let u = self.neighbors[t as usize][k];
+                let u = self.triangles[t as usize].neighbors[k];
                 if facet_of[u as usize] != facet {
                     break;
                 }
                 t = u;
                 k = (0..3)
-                    .find(|&j| self.corners[t as usize][j] == end)
+                    .find(|&j| self.triangles[t as usize].corners[j] == end)
                     .expect("bug: neighbour does not contain the shared corner");
             }
             if (t, k) == (t0, k0) {
