@@ -518,3 +518,37 @@ fn many_points_in_one_plane_make_one_facet() {
     assert_eq!(base + 1, diagram.nonempty_count());
     assert_eq!(facets.facet_count(), base + 1);
 }
+
+#[test]
+fn full_scan_fallback_agrees_with_the_walk() {
+    // A walk limit of 0 and 1 steps sends (almost) every insertion to the exact full scan.
+    let caps = random_caps(19, 1500, 0.0..0.4);
+    let planes = Planes::new(&caps);
+    let vertices = |complex: &FacetComplex| {
+        let mut v = complex.corners.clone();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    let DualComplex::Polytope(walked) = dual_complex(&planes) else {
+        panic!("random caps are full-dimensional");
+    };
+    let order = crate::planes::insertion_order(&planes, &planes.distinct(), 5);
+    let simplex = [0, 1, 2, 3].map(|k| order[k]);
+    assert_ne!(
+        orient4(
+            planes.row(simplex[0]),
+            planes.row(simplex[1]),
+            planes.row(simplex[2]),
+            planes.row(simplex[3])
+        ),
+        Sign::Zero
+    );
+    for limit in [0, 1] {
+        let scanned =
+            super::triangulation::hull_with_walk_limit(&planes, &order, simplex, Some(limit));
+        check_polytope(&planes, &scanned);
+        assert_eq!(scanned.facet_count(), walked.facet_count());
+        assert_eq!(vertices(&scanned), vertices(&walked));
+    }
+}

@@ -46,6 +46,8 @@ struct Triangulation {
     marks: Vec<u32>,
     epoch: u32,
     reference: InteriorReference,
+    /// Step cap of a walk; `None` for the default.
+    walk_limit: Option<usize>,
     /// Walk state: seeds the random edge order.
     random: u64,
     /// The newest triangle, where the next walk starts.
@@ -62,12 +64,24 @@ struct Triangulation {
 /// `simplex`, whose dual points are affinely independent. Returns its merged polygon facets in
 /// generator ids.
 pub(super) fn hull(planes: &Planes, order: &[u32], simplex: [u32; 4]) -> FacetComplex {
+    hull_with_walk_limit(planes, order, simplex, None)
+}
+
+/// [`hull`] with the walk's step cap set to `walk_limit` steps (default: `64 + 4 sqrt(t)` for
+/// `t` triangle slots) before the exact full scan takes over. The result does not depend on it.
+pub(super) fn hull_with_walk_limit(
+    planes: &Planes,
+    order: &[u32],
+    simplex: [u32; 4],
+    walk_limit: Option<usize>,
+) -> FacetComplex {
     // Local ids: the simplex first, then everything else in insertion order.
     let mut ids: Vec<u32> = Vec::with_capacity(order.len());
     ids.extend_from_slice(&simplex);
     ids.extend(order.iter().copied().filter(|i| !simplex.contains(i)));
     let rows: Vec<Row> = ids.iter().map(|&i| *planes.row(i)).collect();
     let mut triangulation = Triangulation::new(rows);
+    triangulation.walk_limit = walk_limit;
     for p in 4..ids.len() as u32 {
         triangulation.insert(p);
     }
@@ -91,6 +105,7 @@ impl Triangulation {
             marks: Vec::with_capacity(capacity),
             epoch: 1,
             reference,
+            walk_limit: None,
             random: 0x243f_6a88_85a3_08d3,
             last: 0,
             starting_at: vec![UNSET; n],
@@ -245,7 +260,9 @@ impl Triangulation {
     /// cost no exact evaluation). Random edge order breaks the cycles a visibility walk can
     /// run into; a step cap falls back to a full scan.
     fn find_visible(&mut self, p: u32) -> Option<u32> {
-        let cap = 64 + 4 * (self.triangles.len() as f64).sqrt() as usize;
+        let cap = self
+            .walk_limit
+            .unwrap_or_else(|| 64 + 4 * (self.triangles.len() as f64).sqrt() as usize);
         let mut t = self.last;
         let mut entered_by = 3;
         for _ in 0..cap {
