@@ -122,13 +122,6 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// Signed area of the spherical triangle `a, b, c` (positive when counter-clockwise seen from
-/// outside).
-pub(crate) fn triangle_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let numerator = dot(a, cross(b, c));
-    let denominator = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
-    2.0 * numerator.atan2(denominator)
-}
 
 impl Diagram {
     /// Store cells given as `(generator, vertices, neighbors)` in CSR form.
@@ -251,17 +244,7 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
                     .expect("bug: facet across an edge does not contain the edge's corner");
             }
             debug_assert_eq!((f, slot), (start_facet, start_slot), "bug: cell walk did not close");
-            let vertices = &diagram.cell_vertices[cell];
-            let v0 = diagram.vertices[vertices[0] as usize];
-            diagram.cell_area[i as usize] = vertices
-                .windows(2)
-                .skip(1)
-                .map(|w| {
-                    let b = diagram.vertices[w[0] as usize];
-                    let c = diagram.vertices[w[1] as usize];
-                    triangle_area(v0, b, c)
-                })
-                .sum();
+            diagram.cell_area[i as usize] = polygon_area(diagram, i, cell);
         }
     }
     diagram.neighbor_offsets = diagram.cell_offsets.clone();
@@ -289,6 +272,35 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
                 vertices: Some([a, b]),
             }));
     }
+}
+
+/// Area of the convex cell `i` stored at `cell`, by Gauss-Bonnet: 2 pi minus the turning angles
+/// at its vertices, the angles between consecutive edge normals. Unlike a fan of triangles this
+/// stays accurate for long thin cells whose vertices crowd near two antipodal points.
+fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 {
+    let vertices = &diagram.cell_vertices[cell.clone()];
+    let neighbors = &diagram.cell_neighbors[cell];
+    let m = vertices.len();
+    let at = |k: usize| diagram.vertices[vertices[k % m] as usize];
+    // A normal of edge k (from vertex k to k + 1) pointing into the cell, of any length (the
+    // turning angle below is scale-free): from its endpoints when they are well apart, else
+    // from the two generators (the bisector's normal).
+    let edge_normal = |k: usize| {
+        let n = cross(at(k), at(k + 1));
+        if dot(n, n) > 1e-6 {
+            n
+        } else {
+            sub(dual_point(diagram.plane(i)), dual_point(diagram.plane(neighbors[k])))
+        }
+    };
+    let mut turning = 0.0;
+    let mut before = edge_normal(m - 1);
+    for k in 0..m {
+        let after = edge_normal(k);
+        turning += dot(cross(before, after), at(k)).atan2(dot(before, after));
+        before = after;
+    }
+    2.0 * PI - turning
 }
 
 /// The outward unit normal of facet `f`, from three corners spread around it.
