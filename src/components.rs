@@ -1,1 +1,114 @@
-//! placeholder: the owner of this module replaces this file.
+//! Connected components of the union of the caps (Problem 3), through the diagram.
+//!
+//! Two caps are in one component when a chain of pairwise meeting closed caps joins them
+//! (tangent caps meet). Joined are:
+//! 1. Laguerre Delaunay neighbours whose caps meet (the paper's rule);
+//! 2. every cap and the owner of its centre, when they meet (MATH.md section 6: this reaches
+//!    caps with an empty cell and caps whose cell lies away from the cap, which rule 1 misses;
+//!    the owner's cap always contains the centre of a non-empty cap);
+//! 3. every duplicate row and the row it repeats.
+//!
+//! Why this is complete: let caps `a` and `b` meet at `x`. Along the great-circle path from
+//! `a`'s centre to `x` (inside cap `a`, so inside the union), the owner changes only across
+//! Voronoi edges, and where the path crosses the edge of cells `o` and `o'` the crossing
+//! point is in both caps (both proximities equal the maximum, which is at least 1), so
+//! neighbours `o, o'` meet and rule 1 joins them; the first owner is joined to `a` by rule 2
+//! (its proximity at `a`'s exact centre direction is at least `L_a >= 1`). The same holds from
+//! `x` to `b`'s centre. Every decision is the exact [`caps_meet`]; the centres are located
+//! as given by their rows (no rounding of the direction).
+
+use crate::diagram::Diagram;
+use crate::locate::Locator;
+use crate::predicates::caps_meet;
+
+/// The components of the union of the caps.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Components {
+    /// Number of components.
+    pub count: u32,
+    /// `component[i]` for every input row, numbered in order of first appearance
+    /// (`component[0] == 0`).
+    pub component: Vec<u32>,
+}
+
+/// A disjoint-set forest with path halving and union by size.
+struct DisjointSets {
+    parent: Vec<u32>,
+    size: Vec<u32>,
+}
+
+impl DisjointSets {
+    fn new(n: usize) -> DisjointSets {
+        DisjointSets {
+            parent: (0..n as u32).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    fn find(&mut self, mut i: u32) -> u32 {
+        while self.parent[i as usize] != i {
+            let grandparent = self.parent[self.parent[i as usize] as usize];
+            self.parent[i as usize] = grandparent;
+            i = grandparent;
+        }
+        i
+    }
+
+    fn join(&mut self, a: u32, b: u32) {
+        let (mut a, mut b) = (self.find(a), self.find(b));
+        if a == b {
+            return;
+        }
+        if self.size[a as usize] < self.size[b as usize] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b as usize] = a;
+        self.size[a as usize] += self.size[b as usize];
+    }
+}
+
+/// The connected components of the union of the closed caps of `diagram`. O(n log n)
+/// expected (one point location per cap, one exact meet test per Delaunay edge).
+pub fn components(diagram: &Diagram) -> Components {
+    components_with(diagram, &Locator::new(diagram))
+}
+
+/// [`components`] reusing an existing locator of the same diagram.
+pub fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
+    let n = diagram.len();
+    let mut sets = DisjointSets::new(n);
+    for [i, j] in diagram.delaunay() {
+        if caps_meet(diagram.plane(i), diagram.plane(j)) {
+            sets.join(i, j);
+        }
+    }
+    let planes = diagram.planes();
+    for k in 0..n as u32 {
+        let owner = planes.owner(k);
+        if owner != k {
+            sets.join(k, owner);
+            continue;
+        }
+        let row = diagram.plane(k);
+        let cell = locator.owner_of_direction(&[row[0], row[1], row[2]]);
+        if cell != k && caps_meet(row, diagram.plane(cell)) {
+            sets.join(k, cell);
+        }
+    }
+    number_by_first_appearance(&mut sets, n)
+}
+
+fn number_by_first_appearance(sets: &mut DisjointSets, n: usize) -> Components {
+    let mut label = vec![u32::MAX; n];
+    let mut component = Vec::with_capacity(n);
+    let mut count = 0;
+    for i in 0..n as u32 {
+        let root = sets.find(i) as usize;
+        if label[root] == u32::MAX {
+            label[root] = count;
+            count += 1;
+        }
+        component.push(label[root]);
+    }
+    Components { count, component }
+}

@@ -16,10 +16,14 @@
 //! positive factor `t_i`, to its dual point `(P_i*, 1)`), or a point at infinity `(e_k, 0)`.
 //! Unless a predicate says otherwise, entries must be finite with magnitude at most 2.
 
+mod circles;
 mod exact;
 mod orient;
 mod proximity;
 
+pub use circles::{
+    cap_nonempty, caps_meet, circles_meet, crossing_side, direction_in_cap, vertex_in_cap, Branch,
+};
 pub use orient::{
     orient3_minors_vanish, orient4, orient4_exact, orient4_filter, InteriorReference, Orient4Cache,
 };

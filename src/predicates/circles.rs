@@ -1,0 +1,492 @@
+//! Exact predicates on the circles of caps: do two caps meet, where do two circles cross, on
+//! which side of a third cap a crossing lies, whether a direction or a Voronoi vertex lies in
+//! a cap.
+//!
+//! A cap is exactly the set `{x in S^2 : x . c >= t}` for its f64 row `(c, t)`; `|c|` may
+//! differ from 1 by a few ulps, so every formula uses `A = |c|^2` exactly instead of 1. The
+//! quantities involved are polynomials in the input numbers, sometimes under one square root;
+//! each predicate reduces to the sign of `a + b sqrt(q)` with polynomial `a, b, q` (`q >= 0`).
+//!
+//! Stages: the polynomials are written once, generic over [`Number`], and evaluated first on
+//! [`Interval`]s (every operation rounded outwards with `next_down` / `next_up`, so the exact
+//! value always lies in the interval); when the interval result straddles zero, they are
+//! evaluated again on exact dyadic numbers (every f64 is `m 2^e`, products and sums of those
+//! stay dyadic, so nothing is rounded) and the sign of `a + b sqrt(q)` is decided by comparing
+//! `a^2` with `b^2 q`. Every exact evaluation counts as `other` in
+//! [`exact_counts`](super::exact_counts).
+
+use super::exact::Dyadic;
+use super::{count_exact, Counter, Row, Sign};
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// The arithmetic the circle formulas need: a ring with the f64 inputs embedded.
+trait Number:
+    Clone + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    fn from_f64(x: f64) -> Self;
+}
+
+/// A closed interval `[lo, hi]` certain to contain the exact value it stands for.
+#[derive(Clone, Copy, Debug)]
+struct Interval {
+    lo: f64,
+    hi: f64,
+}
+
+impl Number for Interval {
+    fn from_f64(x: f64) -> Interval {
+        Interval { lo: x, hi: x }
+    }
+}
+
+impl Interval {
+    /// Widen a rounded-to-nearest result by one ulp on each side: the exact result of an
+    /// operation on the endpoints is within half an ulp (or 2^-1075 on underflow) of it.
+    fn outward(lo: f64, hi: f64) -> Interval {
+        Interval {
+            lo: lo.next_down(),
+            hi: hi.next_up(),
+        }
+    }
+
+    /// The sign when the interval excludes zero.
+    fn sign(self) -> Option<Sign> {
+        if self.lo > 0.0 {
+            Some(Sign::Positive)
+        } else if self.hi < 0.0 {
+            Some(Sign::Negative)
+        } else {
+            None
+        }
+    }
+
+    /// An interval containing the square root of every non-negative value in `self`.
+    fn sqrt(self) -> Interval {
+        Interval {
+            lo: self.lo.max(0.0).sqrt().next_down().max(0.0),
+            hi: self.hi.max(0.0).sqrt().next_up(),
+        }
+    }
+}
+
+impl Add for Interval {
+    type Output = Interval;
+    fn add(self, o: Interval) -> Interval {
+        Interval::outward(self.lo + o.lo, self.hi + o.hi)
+    }
+}
+
+impl Sub for Interval {
+    type Output = Interval;
+    fn sub(self, o: Interval) -> Interval {
+        Interval::outward(self.lo - o.hi, self.hi - o.lo)
+    }
+}
+
+impl Neg for Interval {
+    type Output = Interval;
+    fn neg(self) -> Interval {
+        Interval {
+            lo: -self.hi,
+            hi: -self.lo,
+        }
+    }
+}
+
+impl Mul for Interval {
+    type Output = Interval;
+    fn mul(self, o: Interval) -> Interval {
+        let p = [
+            self.lo * o.lo,
+            self.lo * o.hi,
+            self.hi * o.lo,
+            self.hi * o.hi,
+        ];
+        let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Interval::outward(lo, hi)
+    }
+}
+
+/// An exact dyadic rational.
+#[derive(Clone, Debug)]
+struct Exact(Dyadic);
+
+impl Number for Exact {
+    fn from_f64(x: f64) -> Exact {
+        Exact(Dyadic::from_f64(x))
+    }
+}
+
+impl Exact {
+    fn sign(&self) -> Sign {
+        Sign::of(self.0.mantissa.cmp0() as i32)
+    }
+}
+
+impl Add for Exact {
+    type Output = Exact;
+    fn add(self, o: Exact) -> Exact {
+        Exact(self.0.add(&o.0))
+    }
+}
+
+impl Sub for Exact {
+    type Output = Exact;
+    fn sub(self, o: Exact) -> Exact {
+        self + (-o)
+    }
+}
+
+impl Neg for Exact {
+    type Output = Exact;
+    fn neg(self) -> Exact {
+        Exact(Dyadic {
+            mantissa: -self.0.mantissa,
+            exponent: self.0.exponent,
+        })
+    }
+}
+
+impl Mul for Exact {
+    type Output = Exact;
+    fn mul(self, o: Exact) -> Exact {
+        Exact(self.0.mul(&o.0))
+    }
+}
+
+type V3<N> = [N; 3];
+
+fn vector<N: Number>(r: &Row) -> V3<N> {
+    [0, 1, 2].map(|k| N::from_f64(r[k]))
+}
+
+fn dot<N: Number>(a: &V3<N>, b: &V3<N>) -> N {
+    a[0].clone() * b[0].clone() + a[1].clone() * b[1].clone() + a[2].clone() * b[2].clone()
+}
+
+fn cross<N: Number>(a: &V3<N>, b: &V3<N>) -> V3<N> {
+    [
+        a[1].clone() * b[2].clone() - a[2].clone() * b[1].clone(),
+        a[2].clone() * b[0].clone() - a[0].clone() * b[2].clone(),
+        a[0].clone() * b[1].clone() - a[1].clone() * b[0].clone(),
+    ]
+}
+
+fn scale<N: Number>(s: &N, a: &V3<N>) -> V3<N> {
+    [0, 1, 2].map(|k| s.clone() * a[k].clone())
+}
+
+fn sub<N: Number>(a: &V3<N>, b: &V3<N>) -> V3<N> {
+    [0, 1, 2].map(|k| a[k].clone() - b[k].clone())
+}
+
+/// `a + b sqrt(q)` with `q >= 0`, as three polynomials.
+struct RootForm<N> {
+    a: N,
+    b: N,
+    q: N,
+}
+
+impl RootForm<Interval> {
+    fn sign(&self) -> Option<Sign> {
+        (self.a + self.b * self.q.sqrt()).sign()
+    }
+}
+
+impl RootForm<Exact> {
+    fn sign(&self) -> Sign {
+        let sa = self.a.sign();
+        let sb = if self.q.sign() == Sign::Zero {
+            Sign::Zero
+        } else {
+            self.b.sign()
+        };
+        if sb == Sign::Zero || sa == sb {
+            return sa;
+        }
+        if sa == Sign::Zero {
+            return sb;
+        }
+        // Opposite signs: the larger magnitude wins.
+        let a2 = self.a.clone() * self.a.clone();
+        let b2q = self.b.clone() * self.b.clone() * self.q.clone();
+        match (a2 - b2q).sign() {
+            Sign::Positive => sa,
+            Sign::Negative => sb,
+            Sign::Zero => Sign::Zero,
+        }
+    }
+}
+
+/// Run a formula on intervals, then exactly if the intervals cannot decide.
+fn decide_root_form(
+    interval: impl FnOnce() -> RootForm<Interval>,
+    exact: impl FnOnce() -> RootForm<Exact>,
+) -> Sign {
+    if let Some(sign) = interval().sign() {
+        return sign;
+    }
+    count_exact(Counter::Other);
+    exact().sign()
+}
+
+/// Run a polynomial on intervals, then exactly if the interval cannot decide.
+fn decide_polynomial(interval: impl FnOnce() -> Interval, exact: impl FnOnce() -> Exact) -> Sign {
+    if let Some(sign) = interval().sign() {
+        return sign;
+    }
+    count_exact(Counter::Other);
+    exact().sign()
+}
+
+/// `|c|^2 - t^2`: non-negative iff the cap is non-empty (`Zero`: a single point).
+fn emptiness<N: Number>(a: &Row) -> N {
+    let c = vector::<N>(a);
+    let t = N::from_f64(a[3]);
+    dot(&c, &c) - t.clone() * t
+}
+
+/// `Q = (|a|^2 - t_a^2)(|b|^2 - t_b^2) - (t_a t_b - a . b)^2`: `Q >= 0` iff the two circles
+/// meet (for non-empty caps). Also `Q = D - t_a^2 |b|^2 - t_b^2 |a|^2 + 2 t_a t_b a.b` with
+/// `D = |a x b|^2`, the form used for the crossing points.
+fn crossing_discriminant<N: Number>(a: &Row, b: &Row) -> N {
+    let (ca, cb) = (vector::<N>(a), vector::<N>(b));
+    let (ta, tb) = (N::from_f64(a[3]), N::from_f64(b[3]));
+    let aa = dot(&ca, &ca);
+    let bb = dot(&cb, &cb);
+    let ab = dot(&ca, &cb);
+    let s = ta.clone() * tb.clone() - ab;
+    (aa - ta.clone() * ta) * (bb - tb.clone() * tb) - s.clone() * s
+}
+
+/// `t_a t_b - a . b`: `<= 0` iff the centres are at most the angle whose cosine is
+/// `cos r_a cos r_b` apart (then the caps meet).
+fn centre_gap<N: Number>(a: &Row, b: &Row) -> N {
+    let (ca, cb) = (vector::<N>(a), vector::<N>(b));
+    N::from_f64(a[3]) * N::from_f64(b[3]) - dot(&ca, &cb)
+}
+
+/// Whether the cap of row `a` is non-empty (`|c|^2 >= t^2`; a cap of radius 0 whose rounded
+/// centre is shorter than 1 is empty). Exact.
+pub fn cap_nonempty(a: &Row) -> bool {
+    decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a)) != Sign::Negative
+}
+
+/// How the circles of caps `a` and `b` meet, exactly: `Positive` = they cross in two points,
+/// `Zero` = they touch in one point (tangent caps, internally or externally), `Negative` =
+/// they do not meet (disjoint caps, or one cap strictly inside the other).
+///
+/// Requires non-empty caps (see [`cap_nonempty`]). Symmetric in `a, b`; invariant under
+/// positive scaling of either row. Identical circles (duplicate rows) give `Zero`.
+pub fn circles_meet(a: &Row, b: &Row) -> Sign {
+    decide_polynomial(
+        || crossing_discriminant::<Interval>(a, b),
+        || crossing_discriminant::<Exact>(a, b),
+    )
+}
+
+/// Whether the closed caps of rows `a` and `b` have a common point, exactly. Tangent caps
+/// meet; a cap inside another meets it; an empty cap meets nothing.
+///
+/// The caps of angular radii `r_a, r_b` and centre angle `theta` meet iff
+/// `theta <= r_a + r_b`, i.e. `cos theta >= cos r_a cos r_b - sin r_a sin r_b`; in the row's
+/// numbers: `t_a t_b - a.b <= sqrt((|a|^2 - t_a^2)(|b|^2 - t_b^2))`, which holds iff the left
+/// side is `<= 0` or [`circles_meet`] is not `Negative`. Symmetric.
+pub fn caps_meet(a: &Row, b: &Row) -> bool {
+    if !cap_nonempty(a) || !cap_nonempty(b) {
+        return false;
+    }
+    let gap = decide_polynomial(|| centre_gap::<Interval>(a, b), || centre_gap::<Exact>(a, b));
+    gap != Sign::Positive || circles_meet(a, b) != Sign::Negative
+}
+
+/// Which of the two crossing points of two circles.
+///
+/// For circles `a, b` with `D = |c_a x c_b|^2 > 0` the crossings are
+/// `x = alpha c_a + beta c_b + lambda (c_a x c_b)` with `lambda = +- sqrt(Q) / D`
+/// (see [`circles_meet`] for `Q`). `Plus` (`lambda >= 0`) is where circle `a`, run
+/// counter-clockwise around its centre (seen from outside), enters the half-sphere
+/// `{L_a >= L_b}` of the Laguerre bisector, `Minus` where it leaves it. The `Plus` point of
+/// `(a, b)` is the `Minus` point of `(b, a)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Branch {
+    Plus,
+    Minus,
+}
+
+/// `D (x . c_k - t_k)` for the crossing `x` of circles `a, b` on `branch`, as `a + b sqrt(Q)`.
+///
+/// `D x = (t_a B - t_b d) c_a + (t_b A - t_a d) c_b + s sqrt(Q) (c_a x c_b)` with
+/// `A = |c_a|^2`, `B = |c_b|^2`, `d = c_a . c_b`, `s = +-1`.
+fn crossing_side_form<N: Number>(a: &Row, b: &Row, branch: Branch, k: &Row) -> RootForm<N> {
+    let (ca, cb, ck) = (vector::<N>(a), vector::<N>(b), vector::<N>(k));
+    let (ta, tb, tk) = (N::from_f64(a[3]), N::from_f64(b[3]), N::from_f64(k[3]));
+    let aa = dot(&ca, &ca);
+    let bb = dot(&cb, &cb);
+    let ab = dot(&ca, &cb);
+    let n = cross(&ca, &cb);
+    let dd = dot(&n, &n);
+    let alpha = ta.clone() * bb.clone() - tb.clone() * ab.clone();
+    let beta = tb.clone() * aa.clone() - ta.clone() * ab.clone();
+    let e = alpha * dot(&ca, &ck) + beta * dot(&cb, &ck);
+    let f = dot(&n, &ck);
+    let q = dd.clone() - ta.clone() * ta.clone() * bb - tb.clone() * tb.clone() * aa
+        + N::from_f64(2.0) * ta * tb * ab;
+    RootForm {
+        a: e - dd * tk,
+        b: match branch {
+            Branch::Plus => f,
+            Branch::Minus => -f,
+        },
+        q,
+    }
+}
+
+/// On which side of cap `k` the crossing point of circles `a` and `b` on `branch` lies:
+/// `sign(x . c_k - t_k)`, `Positive` = strictly inside cap `k` (strictly nearer to `k` than
+/// to `a` and `b`: `L_k(x) > 1 = L_a(x) = L_b(x)`), `Zero` = on circle `k`, `Negative` =
+/// strictly outside. The crossing point is exact (a point of the unit sphere whose
+/// coordinates involve `sqrt(Q)`).
+///
+/// Requires circles that meet ([`circles_meet`] not `Negative`) with non-parallel centres.
+/// Swapping `a, b` together with the branch gives the same point and the same sign.
+pub fn crossing_side(a: &Row, b: &Row, branch: Branch, k: &Row) -> Sign {
+    decide_root_form(
+        || crossing_side_form::<Interval>(a, b, branch, k),
+        || crossing_side_form::<Exact>(a, b, branch, k),
+    )
+}
+
+/// `u . c - t |u|` as a root form.
+fn direction_form<N: Number>(u: &[f64; 3], a: &Row) -> RootForm<N> {
+    let u = [0, 1, 2].map(|k| N::from_f64(u[k]));
+    let c = vector::<N>(a);
+    RootForm {
+        a: dot(&u, &c),
+        b: -N::from_f64(a[3]),
+        q: dot(&u, &u),
+    }
+}
+
+/// Whether direction `u` (any non-zero length; the point is `u / |u|` exactly) lies in the
+/// closed cap of row `a`: `sign(u . c - t |u|)`, `Positive` = strictly inside, `Zero` = on the
+/// circle, `Negative` = outside.
+pub fn direction_in_cap(u: &[f64; 3], a: &Row) -> Sign {
+    decide_root_form(|| direction_form::<Interval>(u, a), || direction_form::<Exact>(u, a))
+}
+
+/// The inward bisector normal of cell `i` against `j`: `t_j c_i - t_i c_j`, a positive
+/// multiple of `P_i* - P_j*`.
+fn inward_normal<N: Number>(i: &Row, j: &Row) -> V3<N> {
+    let (ci, cj) = (vector::<N>(i), vector::<N>(j));
+    sub(
+        &scale(&N::from_f64(j[3]), &ci),
+        &scale(&N::from_f64(i[3]), &cj),
+    )
+}
+
+/// `v . c_i - t_i |v|` with `v = w_before x w_after`.
+fn vertex_form<N: Number>(i: &Row, before: &Row, after: &Row) -> RootForm<N> {
+    let v = cross(
+        &inward_normal::<N>(i, before),
+        &inward_normal::<N>(i, after),
+    );
+    let ci = vector::<N>(i);
+    RootForm {
+        a: dot(&v, &ci),
+        b: -N::from_f64(i[3]),
+        q: dot(&v, &v),
+    }
+}
+
+/// Whether the Voronoi vertex of cell `i` between its edge with `before` and its next edge
+/// (counter-clockwise) with `after` lies in cap `i`: `Positive` = strictly inside, `Zero` = on
+/// circle `i`, `Negative` = outside.
+///
+/// The vertex is the direction `v = w_before x w_after`, `w_j = t_j c_i - t_i c_j` the inward
+/// normal of the bisector (for a convex corner, the cross product of consecutive inward
+/// normals points to the corner, not to its antipode). Requires `before` and `after` to be
+/// consecutive neighbours of a non-empty cell `i`.
+pub fn vertex_in_cap(i: &Row, before: &Row, after: &Row) -> Sign {
+    decide_root_form(
+        || vertex_form::<Interval>(i, before, after),
+        || vertex_form::<Exact>(i, before, after),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(c: [f64; 3], r: f64) -> Row {
+        let n = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        [c[0] / n, c[1] / n, c[2] / n, r.cos()]
+    }
+
+    #[test]
+    fn meeting_caps() {
+        let a: Row = [1.0, 0.0, 0.0, 0.5f64.cos()];
+        let b: Row = [0.0, 1.0, 0.0, 1.1f64.cos()];
+        assert!(caps_meet(&a, &b));
+        assert_eq!(circles_meet(&a, &b), Sign::Positive);
+        let small: Row = [0.0, 1.0, 0.0, 0.9];
+        assert!(!caps_meet(&a, &small));
+        // Concentric: inside, circles apart.
+        let inner: Row = [1.0, 0.0, 0.0, 0.9];
+        assert!(caps_meet(&a, &inner));
+        assert_eq!(circles_meet(&a, &inner), Sign::Negative);
+    }
+
+    #[test]
+    fn tangent_caps_meet_exactly() {
+        // A point cap at (1, 0, 0) (|c| = 1 and t = 1 exactly) on the circle of cap b:
+        // (1, 0, 0) . c_b = 0.6 = t_b exactly, whatever |c_b| is.
+        let point: Row = [1.0, 0.0, 0.0, 1.0];
+        let b: Row = [0.6, 0.8, 0.0, 0.6];
+        assert!(cap_nonempty(&point));
+        assert_eq!(circles_meet(&point, &b), Sign::Zero);
+        assert!(caps_meet(&point, &b));
+        assert_eq!(direction_in_cap(&[1.0, 0.0, 0.0], &b), Sign::Zero);
+        // Moving the point cap off the circle by one ulp of t_b separates them.
+        let b_off: Row = [0.6, 0.8, 0.0, 0.6f64.next_up()];
+        assert!(!caps_meet(&point, &b_off));
+        // A radius-0 cap whose centre is one ulp short of unit length is empty.
+        let empty: Row = [1.0f64.next_down(), 0.0, 0.0, 1.0];
+        assert!(!cap_nonempty(&empty));
+        assert!(!caps_meet(&empty, &b));
+    }
+
+    #[test]
+    fn crossing_points_enter_and_leave() {
+        let a = row([1.0, 0.0, 0.0], 0.4);
+        let b = row([1.0, 0.5, 0.0], 0.4);
+        assert_eq!(circles_meet(&a, &b), Sign::Positive);
+        // The crossings lie on both circles: on circle a, exactly; cap a itself is `Zero` side.
+        for branch in [Branch::Plus, Branch::Minus] {
+            assert_eq!(crossing_side(&a, &b, branch, &a), Sign::Zero);
+            assert_eq!(crossing_side(&a, &b, branch, &b), Sign::Zero);
+        }
+        // A big cap around the midpoint contains both crossings.
+        let big = row([1.0, 0.25, 0.0], 1.0);
+        assert_eq!(crossing_side(&a, &b, Branch::Plus, &big), Sign::Positive);
+        // Swapping the circles swaps the branches.
+        let k = row([1.0, 0.2, 0.3], 0.33);
+        assert_eq!(
+            crossing_side(&a, &b, Branch::Plus, &k),
+            crossing_side(&b, &a, Branch::Minus, &k)
+        );
+    }
+
+    #[test]
+    fn directions() {
+        let a: Row = [0.0, 0.0, 1.0, 0.5];
+        assert_eq!(direction_in_cap(&[0.0, 0.0, 2.0], &a), Sign::Positive);
+        assert_eq!(direction_in_cap(&[1.0, 0.0, 0.0], &a), Sign::Negative);
+        // 60 degrees from the pole: cos = 1/2 exactly in the exact stage (|u|^2 = 4).
+        assert_eq!(
+            direction_in_cap(&[3f64.sqrt(), 0.0, 1.0], &a),
+            direction_form::<Exact>(&[3f64.sqrt(), 0.0, 1.0], &a).sign()
+        );
+    }
+}
