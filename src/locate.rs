@@ -81,7 +81,7 @@ impl Locator {
             if diagram.cell(i).is_some() && first_cell.is_none() {
                 first_cell = Some(i);
             }
-            neighbors.extend_from_slice(diagram.neighbors(i));
+            neighbors.extend_from_slice(&cell_neighbors(diagram, i));
             offsets.push(neighbors.len() as u32);
         }
         let first_cell = first_cell.expect("bug: a diagram without a non-empty cell");
@@ -202,6 +202,27 @@ impl Locator {
             None => false,
         }
     }
+}
+
+/// The Delaunay neighbours of cell `i`. Two hemispheres (one full great-circle edge, no
+/// vertex) are read from the edge list, since a cell without vertices stores no neighbours.
+pub(crate) fn cell_neighbors(diagram: &Diagram, i: u32) -> Vec<u32> {
+    let listed = diagram.neighbors(i);
+    if !listed.is_empty() || diagram.cell(i).is_none() {
+        return listed.to_vec();
+    }
+    diagram
+        .edges()
+        .iter()
+        .filter(|e| e.vertices.is_none() && e.cells.contains(&i))
+        .map(|e| {
+            if e.cells[0] == i {
+                e.cells[1]
+            } else {
+                e.cells[0]
+            }
+        })
+        .collect()
 }
 
 /// The normalised f64 query direction, or `None` for a zero or non-finite vector.

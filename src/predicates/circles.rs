@@ -297,7 +297,10 @@ pub fn caps_meet(a: &Row, b: &Row) -> bool {
     if !cap_nonempty(a) || !cap_nonempty(b) {
         return false;
     }
-    let gap = decide_polynomial(|| centre_gap::<Interval>(a, b), || centre_gap::<Exact>(a, b));
+    let gap = decide_polynomial(
+        || centre_gap::<Interval>(a, b),
+        || centre_gap::<Exact>(a, b),
+    );
     gap != Sign::Positive || circles_meet(a, b) != Sign::Negative
 }
 
@@ -373,7 +376,10 @@ fn direction_form<N: Number>(u: &[f64; 3], a: &Row) -> RootForm<N> {
 /// closed cap of row `a`: `sign(u . c - t |u|)`, `Positive` = strictly inside, `Zero` = on the
 /// circle, `Negative` = outside.
 pub fn direction_in_cap(u: &[f64; 3], a: &Row) -> Sign {
-    decide_root_form(|| direction_form::<Interval>(u, a), || direction_form::<Exact>(u, a))
+    decide_root_form(
+        || direction_form::<Interval>(u, a),
+        || direction_form::<Exact>(u, a),
+    )
 }
 
 /// The inward bisector normal of cell `i` against `j`: `t_j c_i - t_i c_j`, a positive

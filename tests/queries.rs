@@ -1,0 +1,455 @@
+//! Point location, union membership, components and the union boundary against brute force,
+//! all-pairs union-find, numerical integration and closed forms. Fixed seeds throughout.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use spherical_laguerre::components::components;
+use spherical_laguerre::locate::Locator;
+use spherical_laguerre::planes::Planes;
+use spherical_laguerre::predicates::{caps_meet, compare_proximity, direction_in_cap, Row, Sign};
+use spherical_laguerre::union::{cap_contributions, union_boundary, Arc};
+use spherical_laguerre::{diagram_of_planes, Diagram, Method};
+use std::f64::consts::{PI, TAU};
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    spherical_laguerre::cap::normalise(v).expect("non-zero test vector")
+}
+
+fn random_direction(rng: &mut ChaCha8Rng) -> [f64; 3] {
+    loop {
+        let v = [0, 1, 2].map(|_| rng.gen_range(-1.0..1.0));
+        let n2: f64 = v.iter().map(|x| x * x).sum();
+        if n2 > 1e-4 && n2 <= 1.0 {
+            return unit(v);
+        }
+    }
+}
+
+/// `n` caps with uniform centres and radii uniform in `radii` (radians).
+fn random_rows(seed: u64, n: usize, radii: std::ops::Range<f64>) -> Vec<Row> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let c = random_direction(&mut rng);
+            let r: f64 = rng.gen_range(radii.clone());
+            [c[0], c[1], c[2], r.cos()]
+        })
+        .collect()
+}
+
+fn diagram(rows: &[Row]) -> Diagram {
+    diagram_of_planes(Planes::from_rows(rows.to_vec()), Method::Hull)
+}
+
+/// Brute-force owner: among the non-empty cells with maximal proximity, the smallest index.
+fn brute_owner(d: &Diagram, u: &[f64; 3]) -> u32 {
+    let n = d.len() as u32;
+    let mut best = 0;
+    for i in 1..n {
+        if compare_proximity(u, d.plane(i), d.plane(best)) == Sign::Positive {
+            best = i;
+        }
+    }
+    (0..n)
+        .filter(|&i| d.cell(i).is_some())
+        .find(|&i| compare_proximity(u, d.plane(i), d.plane(best)) == Sign::Zero)
+        .expect("some non-empty cell attains the maximum")
+}
+
+fn brute_in_union(rows: &[Row], u: &[f64; 3]) -> bool {
+    rows.iter()
+        .any(|r| direction_in_cap(u, r) != Sign::Negative)
+}
+
+/// Query points: uniform, and next to (and exactly at, as rounded) vertices and edge points.
+fn query_points(d: &Diagram, seed: u64, uniform: usize) -> Vec<[f64; 3]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut points: Vec<[f64; 3]> = (0..uniform).map(|_| random_direction(&mut rng)).collect();
+    for v in d.vertices() {
+        points.push(*v);
+        for scale in [1e-15, 1e-12, 1e-6] {
+            let w = random_direction(&mut rng);
+            points.push(unit([0, 1, 2].map(|k| v[k] + scale * w[k])));
+        }
+    }
+    for edge in d.edges() {
+        if let Some([a, b]) = edge.vertices {
+            let (a, b) = (d.vertices()[a as usize], d.vertices()[b as usize]);
+            if let Some(mid) = spherical_laguerre::cap::normalise([0, 1, 2].map(|k| a[k] + b[k])) {
+                points.push(mid);
+                let w = random_direction(&mut rng);
+                points.push(unit([0, 1, 2].map(|k| mid[k] + 1e-14 * w[k])));
+            }
+        }
+    }
+    points
+}
+
+fn check_locate(rows: &[Row], seed: u64) {
+    let d = diagram(rows);
+    let locator = Locator::new(&d);
+    let points = query_points(&d, seed, 3000);
+    let located = locator.locate_many(&points);
+    for (p, &cell) in points.iter().zip(&located) {
+        let q = unit(*p);
+        assert_eq!(cell, brute_owner(&d, &q), "locate({p:?})");
+        assert_eq!(
+            locator.in_union(*p),
+            brute_in_union(rows, &q),
+            "in_union({p:?})"
+        );
+    }
+}
+
+#[test]
+fn locate_one_cap() {
+    check_locate(&[[0.0, 0.0, 1.0, 0.5]], 1);
+}
+
+#[test]
+fn locate_two_caps() {
+    check_locate(&[[0.0, 0.0, 1.0, 0.5], [1.0, 0.0, 0.0, 0.7]], 2);
+}
+
+#[test]
+fn locate_random_caps() {
+    check_locate(&random_rows(3, 300, 0.01..0.5), 3);
+}
+
+#[test]
+fn locate_with_hidden_caps_and_duplicates() {
+    let mut rows = random_rows(4, 60, 0.3..1.2);
+    rows.extend(random_rows(5, 200, 0.001..0.05));
+    rows.push(rows[3]);
+    rows.push(rows[100]);
+    check_locate(&rows, 4);
+}
+
+#[test]
+fn locate_cube_vertices_degree_four() {
+    // Equal caps on the 8 cube corners: vertices of degree 4 at the face centres.
+    let mut rows = Vec::new();
+    for s in 0..8 {
+        let c = unit([0, 1, 2].map(|k| if s >> k & 1 == 1 { 1.0 } else { -1.0 }));
+        rows.push([c[0], c[1], c[2], 0.9]);
+    }
+    check_locate(&rows, 5);
+    let d = diagram(&rows);
+    let locator = Locator::new(&d);
+    // Exactly at a face centre four cells tie: the smallest index wins.
+    assert_eq!(
+        locator.locate([0.0, 0.0, 1.0]),
+        brute_owner(&d, &[0.0, 0.0, 1.0])
+    );
+}
+
+#[test]
+fn locate_flat_input_lunes() {
+    // Centres on the equator: lunes between the poles.
+    let rows: Vec<Row> = (0..7)
+        .map(|k| {
+            let a = k as f64 * TAU / 7.0 + 0.1 * (k % 3) as f64;
+            [a.cos(), a.sin(), 0.0, 0.8]
+        })
+        .collect();
+    check_locate(&rows, 6);
+}
+
+/// O(n^2) components with the exact meet predicate.
+fn brute_components(rows: &[Row]) -> Vec<u32> {
+    let n = rows.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for i in 0..n {
+        for j in (i + 1)..n {
+            if caps_meet(&rows[i], &rows[j]) {
+                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                parent[a] = b;
+            }
+        }
+    }
+    let mut label = vec![u32::MAX; n];
+    let mut next = 0;
+    (0..n)
+        .map(|i| {
+            let r = find(&mut parent, i);
+            if label[r] == u32::MAX {
+                label[r] = next;
+                next += 1;
+            }
+            label[r]
+        })
+        .collect()
+}
+
+fn check_components(rows: &[Row]) {
+    let d = diagram(rows);
+    let got = components(&d);
+    let expected = brute_components(rows);
+    assert_eq!(got.component, expected);
+    assert_eq!(got.count, expected.iter().max().map_or(0, |m| m + 1));
+}
+
+#[test]
+fn components_random_sparse_and_dense() {
+    check_components(&random_rows(10, 200, 0.01..0.12));
+    check_components(&random_rows(11, 150, 0.05..0.3));
+}
+
+#[test]
+fn components_with_many_empty_cells() {
+    // Big caps hiding small ones (their cells are empty or lie away from the cap).
+    let mut rows = random_rows(12, 30, 0.2..0.9);
+    rows.extend(random_rows(13, 300, 0.001..0.08));
+    let d = diagram(&rows);
+    assert!(
+        d.nonempty_count() < rows.len() - 50,
+        "the input hides many caps"
+    );
+    check_components(&rows);
+}
+
+#[test]
+fn components_of_tangent_caps() {
+    // Point caps at e_x, e_y, e_z lie exactly on the circles of caps centred between them
+    // (their centre's coordinates are equal, and t is that coordinate): a chain of tangencies.
+    let c = unit([1.0, 1.0, 0.0]);
+    let d = unit([0.0, 1.0, 1.0]);
+    let rows: Vec<Row> = vec![
+        [1.0, 0.0, 0.0, 1.0],
+        [c[0], c[1], c[2], c[0]],
+        [0.0, 1.0, 0.0, 1.0],
+        [d[0], d[1], d[2], d[1]],
+        [0.0, 0.0, 1.0, 1.0],
+        [0.0, 0.0, -1.0, 0.9],
+    ];
+    check_components(&rows);
+    assert_eq!(components(&diagram(&rows)).count, 2);
+}
+
+/// Area of the union by integrating, over `bands` equal-area latitude bands, the exact length
+/// of the union of the caps' longitude intervals on the band's middle circle.
+fn integrated_area(rows: &[Row], bands: usize) -> f64 {
+    let mut total = 0.0;
+    for b in 0..bands {
+        let z = -1.0 + (b as f64 + 0.5) * 2.0 / bands as f64;
+        let rho = (1.0 - z * z).sqrt();
+        let mut intervals: Vec<(f64, f64)> = Vec::new();
+        let mut whole = false;
+        for r in rows {
+            let norm = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+            let (cx, cy, cz, t) = (r[0] / norm, r[1] / norm, r[2] / norm, r[3] / norm);
+            let rho_c = (cx * cx + cy * cy).sqrt();
+            // rho rho_c cos(phi - phi_c) >= t - z cz
+            let need = t - z * cz;
+            if rho * rho_c <= need.abs() * 1e-300 || rho * rho_c == 0.0 {
+                if need <= 0.0 {
+                    whole = true;
+                }
+                continue;
+            }
+            let ratio = need / (rho * rho_c);
+            if ratio <= -1.0 {
+                whole = true;
+            } else if ratio < 1.0 {
+                let half = ratio.acos();
+                let mid = cy.atan2(cx);
+                let lo = (mid - half).rem_euclid(TAU);
+                let hi = lo + 2.0 * half;
+                if hi > TAU {
+                    intervals.push((lo, TAU));
+                    intervals.push((0.0, hi - TAU));
+                } else {
+                    intervals.push((lo, hi));
+                }
+            }
+        }
+        let length = if whole {
+            TAU
+        } else {
+            intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut length = 0.0;
+            let mut current: Option<(f64, f64)> = None;
+            for (lo, hi) in intervals {
+                match current {
+                    Some((a, b)) if lo <= b => current = Some((a, b.max(hi))),
+                    Some((a, b)) => {
+                        length += b - a;
+                        current = Some((lo, hi));
+                    }
+                    None => current = Some((lo, hi)),
+                }
+            }
+            length + current.map_or(0.0, |(a, b)| b - a)
+        };
+        total += length * 2.0 / bands as f64;
+    }
+    total
+}
+
+fn cap_area(r: &Row) -> f64 {
+    let norm = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+    TAU * (1.0 - r[3] / norm)
+}
+
+#[test]
+fn union_area_one_cap() {
+    let row: Row = [0.0, 0.6, 0.8, 0.3];
+    let u = union_boundary(&diagram(&[row]));
+    assert!((u.area - cap_area(&row)).abs() < 1e-12);
+    assert_eq!(u.loops, vec![vec![Arc::Full { circle: 0 }]]);
+}
+
+#[test]
+fn union_area_cap_inside_another() {
+    let big: Row = [0.0, 0.0, 1.0, 0.5];
+    let c = unit([0.1, 0.0, 1.0]);
+    let small: Row = [c[0], c[1], c[2], 0.95];
+    let d = diagram(&[small, big]);
+    let u = union_boundary(&d);
+    assert!((u.area - cap_area(&big)).abs() < 1e-12, "{}", u.area);
+    assert_eq!(u.loops, vec![vec![Arc::Full { circle: 1 }]]);
+    assert_eq!(cap_contributions(&d)[0], 0.0);
+}
+
+#[test]
+fn union_area_two_equal_caps() {
+    // Two caps of radius r with centres 2 delta apart: each contributes the part of its cap
+    // on its side of the bisector, a great circle at distance delta from its centre. In the
+    // cap's own polar coordinates that part is 2 pi (1 - cos r) minus the segment beyond the
+    // great circle; the segment's area by Gauss-Bonnet: its boundary is an arc of angle 2 phi
+    // (cos phi = tan delta / tan r) and a geodesic chord meeting it at angle beta twice.
+    let (r, delta) = (0.6f64, 0.35f64);
+    let a: Row = [delta.cos(), delta.sin(), 0.0, r.cos()];
+    let b: Row = [delta.cos(), -delta.sin(), 0.0, r.cos()];
+    let phi = (delta.tan() / r.tan()).acos();
+    // Angle between the circle and the great circle at a crossing: the circle's tangent is
+    // perpendicular to the radius direction; cos beta = cos(delta) sin(phi) / sin(r) ... use
+    // the spherical right triangle (centre, foot, crossing): angle at the crossing gamma with
+    // sin(gamma) = sin(delta) / sin(r); the interior angle of the segment is pi/2 - gamma.
+    let gamma = (delta.sin() / r.sin()).asin();
+    let corner = PI / 2.0 - gamma;
+    let segment = TAU - 2.0 * phi * r.cos() - 2.0 * (PI - corner);
+    let expected = 2.0 * (TAU * (1.0 - r.cos()) - segment);
+    let u = union_boundary(&diagram(&[a, b]));
+    assert!(
+        (u.area - expected).abs() < 1e-12,
+        "{} vs {}",
+        u.area,
+        expected
+    );
+    assert!((u.area - integrated_area(&[a, b], 20000)).abs() < 1e-5);
+    assert_eq!(u.loops.len(), 1);
+    assert_eq!(u.loops[0].len(), 2);
+}
+
+fn check_union(rows: &[Row]) {
+    let d = diagram(rows);
+    let u = union_boundary(&d);
+    let integral = integrated_area(rows, 40000);
+    assert!(
+        (u.area - integral).abs() < 2e-5 * (1.0 + integral),
+        "area {} vs integral {}",
+        u.area,
+        integral
+    );
+    let contributions: f64 = cap_contributions(&d).iter().sum();
+    assert!((contributions - u.area).abs() < 1e-9);
+    let on = |x: &[f64; 3], r: &Row| {
+        let norm = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        (x[0] * r[0] + x[1] * r[1] + x[2] * r[2]) / norm - r[3] / norm
+    };
+    for lp in &u.loops {
+        for (k, arc) in lp.iter().enumerate() {
+            let Arc::Part { circle, from, to } = *arc else {
+                assert_eq!(lp.len(), 1, "a full circle is a loop of its own");
+                continue;
+            };
+            let own = &rows[circle as usize];
+            for end in [from, to] {
+                assert!(on(&end, own).abs() < 1e-9, "endpoint on its circle");
+                let others = rows
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, r)| j as u32 != circle && on(&end, r).abs() < 1e-9)
+                    .count();
+                assert!(
+                    others >= 1,
+                    "endpoint {end:?} of {arc:?} on a second circle"
+                );
+            }
+            let next = match lp[(k + 1) % lp.len()] {
+                Arc::Part { from, .. } => from,
+                Arc::Full { .. } => panic!("a full circle inside a loop"),
+            };
+            let gap: f64 = (0..3)
+                .map(|i| (to[i] - next[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            assert!(gap < 1e-9, "loop closes: {to:?} -> {next:?}");
+            // The midpoint, counter-clockwise around the centre from `from` to `to`.
+            let norm = (own[0] * own[0] + own[1] * own[1] + own[2] * own[2]).sqrt();
+            let axis = [own[0] / norm, own[1] / norm, own[2] / norm];
+            let mid = arc_midpoint(axis, from, to);
+            assert!(on(&mid, own).abs() < 1e-9);
+            for (j, r) in rows.iter().enumerate() {
+                if j as u32 != circle {
+                    assert!(on(&mid, r) < 1e-12, "midpoint of {arc:?} inside cap {j}");
+                }
+            }
+        }
+    }
+}
+
+fn arc_midpoint(axis: [f64; 3], from: [f64; 3], to: [f64; 3]) -> [f64; 3] {
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let h = dot(axis, from);
+    let p = [0, 1, 2].map(|k| from[k] - h * axis[k]);
+    let q = [0, 1, 2].map(|k| to[k] - h * axis[k]);
+    let mut angle = dot(axis, cross(p, q)).atan2(dot(p, q));
+    if angle <= 0.0 {
+        angle += TAU;
+    }
+    let (s, c) = (angle / 2.0).sin_cos();
+    let w = cross(axis, p);
+    [0, 1, 2].map(|k| h * axis[k] + c * p[k] + s * w[k])
+}
+
+#[test]
+fn union_boundary_small_random_cases() {
+    for seed in 20..26 {
+        check_union(&random_rows(seed, 12, 0.1..0.7));
+    }
+}
+
+#[test]
+fn union_boundary_with_hidden_caps() {
+    let mut rows = random_rows(30, 8, 0.4..0.9);
+    rows.extend(random_rows(31, 30, 0.01..0.2));
+    check_union(&rows);
+}
+
+#[test]
+fn union_boundary_lunes_and_hemispheres() {
+    let rows: Vec<Row> = (0..5)
+        .map(|k| {
+            let a = k as f64 * TAU / 5.0;
+            [a.cos(), a.sin(), 0.0, 0.85]
+        })
+        .collect();
+    check_union(&rows);
+    check_union(&rows[..2]);
+}
