@@ -1,1 +1,54 @@
-fn main() {}
+//! Point-location throughput (group `locate`): `n` equal caps (radius 0.05 rad, uniform
+//! centres) and uniform random query directions; one core. Target: >= 2e6 queries/s at
+//! n = 1e6.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use spherical_laguerre::locate::Locator;
+use spherical_laguerre::planes::Planes;
+use spherical_laguerre::{diagram_of_planes, Method};
+
+fn directions(seed: u64, count: usize) -> Vec<[f64; 3]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(count);
+    while out.len() < count {
+        let v: [f64; 3] = [0, 1, 2].map(|_| rng.gen_range(-1.0..1.0));
+        let n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        if n2 > 1e-4 && n2 <= 1.0 {
+            let n = n2.sqrt();
+            out.push(v.map(|x| x / n));
+        }
+    }
+    out
+}
+
+fn locate(c: &mut Criterion) {
+    let mut group = c.benchmark_group("locate");
+    group.sample_size(10);
+    let sizes: Vec<usize> = match std::env::var("LOCATE_SIZES") {
+        Ok(list) => list
+            .split(',')
+            .filter_map(|s| s.trim().parse().ok())
+            .collect(),
+        Err(_) => vec![10_000, 1_000_000],
+    };
+    for n in sizes {
+        let t = 0.05f64.cos();
+        let rows = directions(1, n)
+            .into_iter()
+            .map(|u| [u[0], u[1], u[2], t])
+            .collect();
+        let diagram = diagram_of_planes(Planes::from_rows(rows), Method::Hull);
+        let locator = Locator::new(&diagram);
+        let queries = directions(2, 200_000);
+        group.throughput(Throughput::Elements(queries.len() as u64));
+        group.bench_with_input(BenchmarkId::new("equal", n), &queries, |b, q| {
+            b.iter(|| locator.locate_many(q))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, locate);
+criterion_main!(benches);
