@@ -26,27 +26,32 @@ use crate::predicates::{compare_proximity, direction_in_cap, Row, Sign};
 /// A point-location index over one diagram (it copies what it needs; the diagram may be
 /// dropped afterwards).
 ///
-/// Internally the non-empty cells are renumbered along a Hilbert curve over the cube map of
-/// their centres, so that cells near on the sphere are near in memory: a walk then touches
-/// few cache lines. The bucket grid uses the same curve.
+/// Layout, chosen so that a walk step reads one short contiguous block: the non-empty cells
+/// are ordered along a Hilbert curve over the cube map of their centres (near on the sphere,
+/// near in memory), and cell `k` is a block of [`Entry`]s: a head (its dual point and its
+/// degree), its generator, then one entry per Delaunay neighbour holding a copy of that
+/// neighbour's dual point and the offset of its block. The bucket grid stores block offsets.
 #[derive(Clone, Debug)]
 pub struct Locator {
-    /// Planes of the non-empty cells, by internal number (for the exact stage).
+    /// The planes, by generator (for the exact stage).
     rows: Vec<Row>,
-    /// Rounded dual points `P* = c / t` and an upper bound on `|P*|`, by internal number (for
-    /// the filter, see [`Locator::compare`]).
-    points: Vec<[f64; 4]>,
-    /// The generator of each internal number.
-    generator: Vec<u32>,
-    /// Delaunay neighbours (internal numbers) of cell `k`: `neighbors[offsets[k]..offsets[k + 1]]`.
-    offsets: Vec<u32>,
-    neighbors: Vec<u32>,
+    /// The cell blocks.
+    entries: Vec<Entry>,
     /// Buckets per cube face side (a power of two).
     side: u32,
-    /// Internal number of the owner of each bucket centre (`face * side^2 + row * side + column`).
+    /// Block of the owner of each bucket centre (`(face * side + row) * side + column`).
     bucket_owner: Vec<u32>,
     /// The first non-empty cell (the answer for a query without a direction).
     first_cell: u32,
+}
+
+/// A dual point `P* = c / t` rounded to f32 with a link: in a block's head the degree, in its
+/// second entry the generator, in a neighbour entry the neighbour's block.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(16))]
+struct Entry {
+    point: [f32; 3],
+    link: u32,
 }
 
 /// Position of grid cell `(x, y)` along a Hilbert curve over a `side x side` grid (`side` a
@@ -154,36 +159,43 @@ impl Locator {
             !generator.is_empty(),
             "bug: a diagram without a non-empty cell"
         );
-        let mut internal = vec![u32::MAX; n];
-        for (k, &i) in generator.iter().enumerate() {
-            internal[i as usize] = k as u32;
-        }
-        let rows: Vec<Row> = generator.iter().map(|&i| *diagram.plane(i)).collect();
-        let points = rows
+        // Block offsets, then the blocks.
+        let mut block = vec![0u32; n];
+        let mut total = 0usize;
+        let neighbors: Vec<Vec<u32>> = generator
             .iter()
-            .map(|r| {
-                let p = [r[0] / r[3], r[1] / r[3], r[2] / r[3]];
-                let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-                [p[0], p[1], p[2], norm * (1.0 + 8.0 * f64::EPSILON)]
-            })
+            .map(|&i| cell_neighbors(diagram, i))
             .collect();
-        let mut offsets = Vec::with_capacity(generator.len() + 1);
-        let mut neighbors = Vec::new();
-        offsets.push(0u32);
-        for &i in &generator {
-            neighbors.extend(
-                cell_neighbors(diagram, i)
-                    .into_iter()
-                    .map(|j| internal[j as usize]),
-            );
-            offsets.push(neighbors.len() as u32);
+        for (&i, list) in generator.iter().zip(&neighbors) {
+            block[i as usize] = total as u32;
+            total += 2 + list.len();
+        }
+        assert!(
+            total < u32::MAX as usize,
+            "bug: locator blocks exceed u32 offsets"
+        );
+        let point = |i: u32| {
+            let r = diagram.plane(i);
+            [0, 1, 2].map(|k| (r[k] / r[3]) as f32)
+        };
+        let mut entries = Vec::with_capacity(total);
+        for (&i, list) in generator.iter().zip(&neighbors) {
+            entries.push(Entry {
+                point: point(i),
+                link: list.len() as u32,
+            });
+            entries.push(Entry {
+                point: [0.0; 3],
+                link: i,
+            });
+            entries.extend(list.iter().map(|&j| Entry {
+                point: point(j),
+                link: block[j as usize],
+            }));
         }
         let mut locator = Locator {
-            rows,
-            points,
-            generator,
-            offsets,
-            neighbors,
+            rows: diagram.planes().rows().to_vec(),
+            entries,
             side,
             bucket_owner: Vec::new(),
             first_cell: (0..n as u32)
@@ -192,7 +204,7 @@ impl Locator {
         };
         let per_face = (side * side) as usize;
         let mut owners = vec![0u32; 6 * per_face];
-        let mut start = 0;
+        let mut start = 0; // the first block
         for face in 0..6 {
             for key in 0..per_face as u64 {
                 let (x, y) = hilbert_cell(side, key);
@@ -204,55 +216,59 @@ impl Locator {
         locator
     }
 
+    /// The generator of the cell at `block`.
     #[inline]
-    fn neighbors_of(&self, i: u32) -> &[u32] {
-        &self.neighbors[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
+    fn generator_of(&self, block: u32) -> u32 {
+        self.entries[block as usize + 1].link
     }
 
-    /// `sign(L_j(u) - L_i(u))` for internal cells `j, i` and a unit query `u`, exactly.
-    ///
-    /// Filter: with rounded dual points `P~ = fl(c / t)` (relative error `U` per coordinate)
-    /// and a three-term dot product (`gamma(3)`), the computed `u . P~` is within
-    /// `gamma(4) |u| |P|` of the exact `u . P`, so the computed difference `d` of the two is
-    /// within `gamma(4) |u| (|P_j| + |P_i|) + U |d|` of the exact difference. `FILTER` covers
-    /// `gamma(4)` with `|u| <= 1 + 2 U` generously; the stored norms are rounded up; the
-    /// absolute `UNDERFLOW` term covers products with subnormal coordinates of `u`. The exact
-    /// stage is [`compare_proximity`] on the planes (it has the same sign, `t > 0`).
+    /// The neighbour entries of the cell at `block`.
     #[inline]
-    fn compare(&self, u: &[f64; 3], value_i: f64, i: u32, j: u32) -> Sign {
-        const FILTER: f64 = 5.0 * f64::EPSILON;
-        const UNDERFLOW: f64 = 1e-290;
-        let p = &self.points[j as usize];
-        let d = u[0] * p[0] + u[1] * p[1] + u[2] * p[2] - value_i;
-        let bound = FILTER * (p[3] + self.points[i as usize][3]) + UNDERFLOW;
+    fn neighbors_of(&self, block: u32) -> &[Entry] {
+        let b = block as usize;
+        &self.entries[b + 2..b + 2 + self.entries[b].link as usize]
+    }
+
+    /// `sign(L_j(u) - L_k(u))` for the cell at block `k` and its neighbour entry `j`, at a
+    /// unit query `u`, exactly.
+    ///
+    /// Filter: a dual point rounded to f64 and then to f32 has relative error below
+    /// `2^-24 (1 + 2^-28)` per coordinate, and the f64 dot product adds `gamma(3)`, so the
+    /// computed `u . P~` is within `6e-8 |P|_1` of `u . P` (`|u_k| <= 1 + 2 U`), and the
+    /// computed difference within `6e-8 (|P_j|_1 + |P_k|_1) + U |d|`; `FILTER` doubles that.
+    /// `UNDERFLOW` covers coordinates rounded to zero or subnormal in f32. Any non-finite
+    /// value fails both tests. The exact stage is [`compare_proximity`] on the f64 planes (the
+    /// same sign, as `t > 0`).
+    #[inline]
+    fn compare(&self, u: &[f64; 3], here: (f64, f64), k: u32, j: &Entry) -> Sign {
+        const FILTER: f64 = 1.2e-7;
+        const UNDERFLOW: f64 = 1e-36;
+        let (value, size) = dot_and_size(u, &j.point);
+        let d = value - here.0;
+        let bound = FILTER * (size + here.1) + UNDERFLOW;
         if d > bound {
             Sign::Positive
         } else if d < -bound {
             Sign::Negative
         } else {
-            compare_proximity(u, &self.rows[j as usize], &self.rows[i as usize])
+            let gj = self.generator_of(j.link);
+            let gk = self.generator_of(k);
+            compare_proximity(u, &self.rows[gj as usize], &self.rows[gk as usize])
         }
     }
 
-    /// The computed `u . P~_i` of [`Locator::compare`].
-    #[inline]
-    fn value(&self, u: &[f64; 3], i: u32) -> f64 {
-        let p = &self.points[i as usize];
-        u[0] * p[0] + u[1] * p[1] + u[2] * p[2]
-    }
-
-    /// Greedy walk from `start` to a cell with maximal proximity at unit direction `u`;
-    /// also reports whether a neighbour of that cell ties with it.
+    /// Greedy walk from block `start` to a cell with maximal proximity at unit direction
+    /// `u`; also reports whether a neighbour of that cell ties with it.
     #[inline]
     fn walk_to_maximum(&self, u: &[f64; 3], start: u32) -> (u32, bool) {
         let mut current = start;
         'climb: loop {
-            let value = self.value(u, current);
+            let here = dot_and_size(u, &self.entries[current as usize].point);
             let mut tie = false;
-            for &j in self.neighbors_of(current) {
-                match self.compare(u, value, current, j) {
+            for j in self.neighbors_of(current) {
+                match self.compare(u, here, current, j) {
                     Sign::Positive => {
-                        current = j;
+                        current = j.link;
                         continue 'climb;
                     }
                     Sign::Zero => tie = true,
@@ -268,24 +284,28 @@ impl Locator {
         self.walk_to_maximum(u, start).0
     }
 
-    /// Apply the tie rule at a cell `best` with maximal proximity at `u` and a tied
-    /// neighbour: the smallest generator among the cells tied with it (found by a search
-    /// over tied neighbours).
-    fn smallest_tied(&self, u: &[f64; 3], best: u32) -> u32 {
-        let value = self.value(u, best);
+    /// The answer at a cell `best` with maximal proximity at `u`: its generator, or with a
+    /// tied neighbour the smallest generator among the tied cells (found by a search over
+    /// tied neighbours; ties are transitive, so each is tested against `best`).
+    #[inline]
+    fn answer(&self, u: &[f64; 3], (best, tie): (u32, bool)) -> u32 {
+        if !tie {
+            return self.generator_of(best);
+        }
+        let here = dot_and_size(u, &self.entries[best as usize].point);
         let mut seen = vec![best];
         let mut next = 0;
         while next < seen.len() {
-            let i = seen[next];
+            let k = seen[next];
             next += 1;
-            for &j in self.neighbors_of(i) {
-                if !seen.contains(&j) && self.compare(u, value, best, j) == Sign::Zero {
-                    seen.push(j);
+            for j in self.neighbors_of(k) {
+                if !seen.contains(&j.link) && self.compare(u, here, best, j) == Sign::Zero {
+                    seen.push(j.link);
                 }
             }
         }
         seen.iter()
-            .map(|&k| self.generator[k as usize])
+            .map(|&k| self.generator_of(k))
             .min()
             .expect("bug: empty tie set")
     }
@@ -303,10 +323,7 @@ impl Locator {
     #[inline]
     pub fn locate(&self, u: [f64; 3]) -> u32 {
         match query_point(u) {
-            Some(u) => match self.walk_to_maximum(&u, self.start_for(&u)) {
-                (best, false) => self.generator[best as usize],
-                (best, true) => self.smallest_tied(&u, best),
-            },
+            Some(u) => self.answer(&u, self.walk_to_maximum(&u, self.start_for(&u))),
             None => self.first_cell,
         }
     }
@@ -315,12 +332,48 @@ impl Locator {
     /// no tie rule): for callers holding an exact direction such as a cap's centre row.
     /// Requires finite entries of magnitude at most 2, not all zero.
     pub(crate) fn owner_of_direction(&self, u: &[f64; 3]) -> u32 {
-        self.generator[self.walk(u, self.start_for(u)) as usize]
+        self.generator_of(self.walk(u, self.start_for(u)))
     }
 
     /// [`Locator::locate`] for every point, in order.
+    ///
+    /// Points are processed in chunks: every query's bucket is computed first, then while
+    /// query `q` walks, the bucket of `q + 2 AHEAD` and the first block of `q + AHEAD` are
+    /// prefetched, so the memory latencies of several queries overlap.
     pub fn locate_many(&self, points: &[[f64; 3]]) -> Vec<u32> {
-        points.iter().map(|&u| self.locate(u)).collect()
+        const CHUNK: usize = 256;
+        const AHEAD: usize = 8;
+        let mut out = Vec::with_capacity(points.len());
+        let mut queries: Vec<Option<([f64; 3], u32)>> = Vec::with_capacity(CHUNK);
+        for chunk in points.chunks(CHUNK) {
+            queries.clear();
+            queries.extend(chunk.iter().map(|&u| {
+                query_point(u).map(|q| {
+                    let (face, x, y) = grid_cell(&q, self.side);
+                    (q, (face as u32 * self.side + y) * self.side + x)
+                })
+            }));
+            for q in 0..queries.len() {
+                if let Some(Some((_, slot))) = queries.get(q + 2 * AHEAD) {
+                    prefetch(&self.bucket_owner[*slot as usize]);
+                }
+                if let Some(Some((_, slot))) = queries.get(q + AHEAD) {
+                    let block = self.bucket_owner[*slot as usize] as usize;
+                    prefetch(&self.entries[block]);
+                    if let Some(e) = self.entries.get(block + 4) {
+                        prefetch(e);
+                    }
+                }
+                out.push(match queries[q] {
+                    Some((u, slot)) => {
+                        let start = self.bucket_owner[slot as usize];
+                        self.answer(&u, self.walk_to_maximum(&u, start))
+                    }
+                    None => self.first_cell,
+                });
+            }
+        }
+        out
     }
 
     /// Whether direction `u` lies in the union of the closed caps, exactly: iff it lies in the
@@ -330,7 +383,8 @@ impl Locator {
         match query_point(u) {
             Some(q) => {
                 let owner = self.walk(&q, self.start_for(&q));
-                direction_in_cap(&q, &self.rows[owner as usize]) != Sign::Negative
+                direction_in_cap(&q, &self.rows[self.generator_of(owner) as usize])
+                    != Sign::Negative
             }
             None => false,
         }
@@ -356,6 +410,30 @@ pub(crate) fn cell_neighbors(diagram: &Diagram, i: u32) -> Vec<u32> {
             }
         })
         .collect()
+}
+
+/// Ask the processor to fetch the cache line holding `value` (a hint; no effect on results).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint that never faults, and the pointer comes from a reference.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            (value as *const T).cast::<i8>(),
+        );
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
+/// `u . p` in f64 and `|p|_1`, for the filter of [`Locator::compare`].
+#[inline]
+fn dot_and_size(u: &[f64; 3], p: &[f32; 3]) -> (f64, f64) {
+    let p = p.map(f64::from);
+    (
+        u[0] * p[0] + u[1] * p[1] + u[2] * p[2],
+        p[0].abs() + p[1].abs() + p[2].abs(),
+    )
 }
 
 /// The normalised f64 query direction, or `None` for a zero or non-finite vector.
