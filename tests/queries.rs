@@ -349,7 +349,8 @@ fn union_area_two_equal_caps() {
     assert_eq!(u.loops[0].len(), 2);
 }
 
-fn check_union(rows: &[Row]) {
+/// Checks the union of `rows`; returns the number of partial arcs.
+fn check_union(rows: &[Row]) -> usize {
     let d = diagram(rows);
     let u = union_boundary(&d);
     let integral = integrated_area(rows, 40000);
@@ -405,6 +406,11 @@ fn check_union(rows: &[Row]) {
             }
         }
     }
+    u.loops
+        .iter()
+        .flatten()
+        .filter(|a| matches!(a, Arc::Part { .. }))
+        .count()
 }
 
 fn arc_midpoint(axis: [f64; 3], from: [f64; 3], to: [f64; 3]) -> [f64; 3] {
@@ -430,9 +436,11 @@ fn arc_midpoint(axis: [f64; 3], from: [f64; 3], to: [f64; 3]) -> [f64; 3] {
 
 #[test]
 fn union_boundary_small_random_cases() {
+    let mut parts = 0;
     for seed in 20..26 {
-        check_union(&random_rows(seed, 12, 0.1..0.7));
+        parts += check_union(&random_rows(seed, 12, 0.1..0.7));
     }
+    assert!(parts > 20, "the cases exercise partial arcs");
 }
 
 #[test]
@@ -440,6 +448,11 @@ fn union_boundary_with_hidden_caps() {
     let mut rows = random_rows(30, 8, 0.4..0.9);
     rows.extend(random_rows(31, 30, 0.01..0.2));
     check_union(&rows);
+}
+
+#[test]
+fn union_boundary_many_caps() {
+    assert!(check_union(&random_rows(32, 120, 0.05..0.3)) > 100);
 }
 
 #[test]
@@ -452,4 +465,33 @@ fn union_boundary_lunes_and_hemispheres() {
         .collect();
     check_union(&rows);
     check_union(&rows[..2]);
+}
+
+/// Equal caps on the 8 cube corners with circles through (`scale = 1`) or near the six face
+/// centres, which are Voronoi vertices of degree 4.
+fn cube_corner_caps(scale: f64) -> Vec<Row> {
+    (0..8)
+        .map(|s| {
+            let c = unit([0, 1, 2].map(|k| if s >> k & 1 == 1 { 1.0 } else { -1.0 }));
+            [c[0], c[1], c[2], c[2].abs() * scale]
+        })
+        .collect()
+}
+
+#[test]
+fn union_of_cube_corner_caps_through_degree_four_vertices() {
+    // Through the face centres exactly: every cell lies in its cap, the union is the sphere.
+    let rows = cube_corner_caps(1.0);
+    let u = union_boundary(&diagram(&rows));
+    assert!((u.area - 4.0 * PI).abs() < 1e-9, "{}", u.area);
+    assert!(u.loops.is_empty());
+    // Slightly smaller caps: a hole around every face centre, bounded by four arcs.
+    let rows = cube_corner_caps(1.0 + 1e-3);
+    assert_eq!(check_union(&rows), 24);
+    let u = union_boundary(&diagram(&rows));
+    assert_eq!(u.loops.len(), 6);
+    assert!(u.loops.iter().all(|l| l.len() == 4));
+    // Slightly larger caps: the sphere again.
+    let rows = cube_corner_caps(1.0 - 1e-3);
+    assert_eq!(check_union(&rows), 0);
 }
