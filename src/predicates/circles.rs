@@ -495,4 +495,52 @@ mod tests {
             direction_form::<Exact>(&[3f64.sqrt(), 0.0, 1.0], &a).sign()
         );
     }
+
+    /// Every sign the interval stage gives agrees with the exact stage, on random and on
+    /// nearly tangent inputs (where the interval stage must often give up).
+    #[test]
+    fn interval_stage_agrees_with_exact_stage() {
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut undecided = 0;
+        for case in 0..2000 {
+            let mut rows: Vec<Row> = (0..3)
+                .map(|_| row([next(), next(), next() + 0.01], 0.2 + 0.5 * next().abs()))
+                .collect();
+            if case % 2 == 1 {
+                // Make circles 0 and 1 nearly tangent: cos(theta) = cos(r0 + r1) up to noise.
+                let (r0, r1) = (rows[0][3].acos(), rows[1][3].acos());
+                let theta = r0 + r1 + 1e-15 * next();
+                let c = [rows[0][0], rows[0][1], rows[0][2]];
+                let w = [-c[1], c[0], 0.0];
+                let wn = (w[0] * w[0] + w[1] * w[1]).sqrt().max(1e-300);
+                let b = [0, 1, 2].map(|k| c[k] * theta.cos() + w[k] / wn * theta.sin());
+                rows[1] = row(b, r1);
+            }
+            let (a, b, k) = (&rows[0], &rows[1], &rows[2]);
+            let q = crossing_discriminant::<Interval>(a, b).sign();
+            let exact_q = crossing_discriminant::<Exact>(a, b).sign();
+            match q {
+                Some(sign) => assert_eq!(sign, exact_q),
+                None => undecided += 1,
+            }
+            if exact_q == Sign::Positive {
+                for branch in [Branch::Plus, Branch::Minus] {
+                    if let Some(sign) = crossing_side_form::<Interval>(a, b, branch, k).sign() {
+                        assert_eq!(sign, crossing_side_form::<Exact>(a, b, branch, k).sign());
+                    }
+                }
+            }
+            let u = [next(), next(), next()];
+            if let Some(sign) = direction_form::<Interval>(&u, a).sign() {
+                assert_eq!(sign, direction_form::<Exact>(&u, a).sign());
+            }
+        }
+        assert!(undecided > 0, "near-tangent cases reach the exact stage");
+    }
 }
