@@ -32,7 +32,7 @@ use crate::predicates::{compare_proximity, direction_in_cap, Row, Sign};
 ///
 /// Layout, chosen so that a walk step reads one short contiguous block: the non-empty cells
 /// are ordered along a Hilbert curve over the cube map of their centres (near on the sphere,
-/// near in memory), and cell `k` is a block of [`Entry`]s: a head (its dual point and its
+/// near in memory), and cell `k` is a block of entries: a head (its dual point and its
 /// degree), its generator, then one entry per Delaunay neighbour holding a copy of that
 /// neighbour's dual point and the offset of its block. The bucket grid stores block offsets.
 #[derive(Clone, Debug)]
