@@ -1,1 +1,450 @@
-//! placeholder: the owner of this module replaces this file.
+//! Point location in a diagram, and membership in the union of the caps (Problem 1).
+//!
+//! A [`Locator`] answers "which generator owns direction `u`" exactly. It starts from the
+//! owner of the centre of a bucket of a cube-map grid over the sphere (one to two buckets per
+//! non-empty cell, each owner found during preprocessing by a walk from the previous bucket's
+//! owner along a Hilbert curve), then walks greedily on the Laguerre Delaunay graph: from cell `i` it moves to the first
+//! neighbour `j` with `L_j(u) > L_i(u)` (exact, [`compare_proximity`]). The proximity
+//! `L_i(u) = u . P_i*` is a linear function of the dual point and the Delaunay graph is the
+//! edge graph of conv(G*), so a cell no neighbour beats is a global maximum (MATH.md
+//! section 6).
+//!
+//! Tie rule: when several non-empty cells attain the maximal proximity (`u` on an edge or at a
+//! vertex), the answer is the smallest generator index among them. The tied cells are the
+//! vertices of the face of conv(G*) extreme in direction `u`, which is connected through hull
+//! edges, so a search over tied neighbours finds them all. Duplicates never own a cell and are
+//! never returned.
+//!
+//! Queries are normalised in f64 first; the normalised f64 vector is the query point (its
+//! exact direction). A zero or non-finite query has no direction: `locate` then returns the
+//! first non-empty cell and `in_union` returns `false`.
+//!
+//! Speed (`cargo bench --bench locate`, group `locate`, one core, uniform queries, equal caps
+//! of radius 0.05): about 3.0e6 queries/s at n = 1e6 and 9.4e6 at n = 1e4 through
+//! [`Locator::locate_many`]; a query takes about 1.5 walk steps and 8 neighbour tests.
+
+use crate::cap::normalise;
+use crate::diagram::Diagram;
+use crate::predicates::{compare_proximity, direction_in_cap, Row, Sign};
+
+/// A point-location index over one diagram (it copies what it needs; the diagram may be
+/// dropped afterwards).
+///
+/// Layout, chosen so that a walk step reads one short contiguous block: the non-empty cells
+/// are ordered along a Hilbert curve over the cube map of their centres (near on the sphere,
+/// near in memory), and cell `k` is a block of entries: a head (its dual point and its
+/// degree), its generator, then one entry per Delaunay neighbour holding a copy of that
+/// neighbour's dual point and the offset of its block. The bucket grid stores block offsets.
+#[derive(Clone, Debug)]
+pub struct Locator {
+    /// The planes, by generator (for the exact stage).
+    rows: Vec<Row>,
+    /// The cell blocks.
+    entries: Vec<Entry>,
+    /// Buckets per cube face side (a power of two).
+    side: u32,
+    /// Block of the owner of each bucket centre (`(face * side + row) * side + column`).
+    bucket_owner: Vec<u32>,
+    /// The first non-empty cell (the answer for a query without a direction).
+    first_cell: u32,
+}
+
+/// A dual point `P* = c / t` rounded to f32 with a link: in a block's head the degree, in its
+/// second entry the generator, in a neighbour entry the neighbour's block.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(16))]
+struct Entry {
+    point: [f32; 3],
+    link: u32,
+}
+
+/// Position of grid cell `(x, y)` along a Hilbert curve over a `side x side` grid (`side` a
+/// power of two).
+fn hilbert_key(side: u32, mut x: u32, mut y: u32) -> u64 {
+    let mut key = 0u64;
+    let mut s = side / 2;
+    while s > 0 {
+        let rx = u32::from(x & s != 0);
+        let ry = u32::from(y & s != 0);
+        key += u64::from(s) * u64::from(s) * u64::from((3 * rx) ^ ry);
+        if ry == 0 {
+            if rx == 1 {
+                x = side - 1 - x;
+                y = side - 1 - y;
+            }
+            std::mem::swap(&mut x, &mut y);
+        }
+        s /= 2;
+    }
+    key
+}
+
+/// The grid cell at position `key` along the curve of [`hilbert_key`].
+fn hilbert_cell(side: u32, key: u64) -> (u32, u32) {
+    let (mut x, mut y) = (0u32, 0u32);
+    let mut t = key;
+    let mut s = 1u32;
+    while s < side {
+        let rx = (1 & (t / 2)) as u32;
+        let ry = (1 & (t ^ u64::from(rx))) as u32;
+        if ry == 0 {
+            if rx == 1 {
+                x = s - 1 - x;
+                y = s - 1 - y;
+            }
+            std::mem::swap(&mut x, &mut y);
+        }
+        x += s * rx;
+        y += s * ry;
+        t /= 4;
+        s *= 2;
+    }
+    (x, y)
+}
+
+/// The cube face, and coordinates in `[-1, 1]^2` on it, of a non-zero direction.
+#[inline]
+fn cube_coordinates(v: &[f64; 3]) -> (usize, f64, f64) {
+    let a = [v[0].abs(), v[1].abs(), v[2].abs()];
+    let (axis, x, y, m) = if a[0] >= a[1] && a[0] >= a[2] {
+        (0, v[1], v[2], a[0])
+    } else if a[1] >= a[2] {
+        (1, v[2], v[0], a[1])
+    } else {
+        (2, v[0], v[1], a[2])
+    };
+    let face = axis * 2 + usize::from(v[axis] < 0.0);
+    (face, x / m, y / m)
+}
+
+/// The grid cell `(face, column, row)` of a non-zero direction.
+#[inline]
+fn grid_cell(v: &[f64; 3], side: u32) -> (usize, u32, u32) {
+    let (face, x, y) = cube_coordinates(v);
+    let s = side as f64;
+    let index = |c: f64| ((c + 1.0) * 0.5 * s).clamp(0.0, s - 1.0) as u32;
+    (face, index(x), index(y))
+}
+
+/// The centre of bucket `(face, column, row)` on a grid of `side` buckets per face side.
+fn bucket_centre(face: usize, column: u32, row: u32, side: u32) -> [f64; 3] {
+    let coordinate = |k: u32| (k as f64 + 0.5) / side as f64 * 2.0 - 1.0;
+    let (x, y) = (coordinate(column), coordinate(row));
+    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    let v = match face / 2 {
+        0 => [sign, x, y],
+        1 => [y, sign, x],
+        _ => [x, y, sign],
+    };
+    normalise(v).expect("bug: bucket centre is zero")
+}
+
+impl Locator {
+    /// Index `diagram` for point location: O(n log n) for the renumbering sort, then about
+    /// one bucket per cell, each owner found by a short walk from the previous bucket's.
+    pub fn new(diagram: &Diagram) -> Locator {
+        let n = diagram.len();
+        let cells = diagram.nonempty_count().max(1);
+        let side = ((cells as f64 / 6.0).sqrt().max(1.0) as u32)
+            .next_power_of_two()
+            .min(1024);
+        // Renumber the non-empty cells along the curve.
+        let mut keyed: Vec<(u64, u32)> = (0..n as u32)
+            .filter(|&i| diagram.cell(i).is_some())
+            .map(|i| {
+                let r = diagram.plane(i);
+                let (face, x, y) = grid_cell(&[r[0], r[1], r[2]], side);
+                ((face as u64) << 40 | hilbert_key(side, x, y), i)
+            })
+            .collect();
+        keyed.sort_unstable();
+        let generator: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
+        assert!(
+            !generator.is_empty(),
+            "bug: a diagram without a non-empty cell"
+        );
+        // Block offsets, then the blocks.
+        let mut block = vec![0u32; n];
+        let mut total = 0usize;
+        let neighbors: Vec<Vec<u32>> = generator
+            .iter()
+            .map(|&i| cell_neighbors(diagram, i))
+            .collect();
+        for (&i, list) in generator.iter().zip(&neighbors) {
+            block[i as usize] = total as u32;
+            total += 2 + list.len();
+        }
+        assert!(
+            total < u32::MAX as usize,
+            "bug: locator blocks exceed u32 offsets"
+        );
+        let point = |i: u32| {
+            let r = diagram.plane(i);
+            [0, 1, 2].map(|k| (r[k] / r[3]) as f32)
+        };
+        let mut entries = Vec::with_capacity(total);
+        for (&i, list) in generator.iter().zip(&neighbors) {
+            entries.push(Entry {
+                point: point(i),
+                link: list.len() as u32,
+            });
+            entries.push(Entry {
+                point: [0.0; 3],
+                link: i,
+            });
+            entries.extend(list.iter().map(|&j| Entry {
+                point: point(j),
+                link: block[j as usize],
+            }));
+        }
+        let mut locator = Locator {
+            rows: diagram.planes().rows().to_vec(),
+            entries,
+            side,
+            bucket_owner: Vec::new(),
+            first_cell: (0..n as u32)
+                .find(|&i| diagram.cell(i).is_some())
+                .expect("bug: a diagram without a non-empty cell"),
+        };
+        let per_face = (side * side) as usize;
+        let mut owners = vec![0u32; 6 * per_face];
+        let mut start = 0; // the first block
+        for face in 0..6 {
+            for key in 0..per_face as u64 {
+                let (x, y) = hilbert_cell(side, key);
+                start = locator.walk(&bucket_centre(face, x, y, side), start);
+                owners[face * per_face + (y * side + x) as usize] = start;
+            }
+        }
+        locator.bucket_owner = owners;
+        locator
+    }
+
+    /// The generator of the cell at `block`.
+    #[inline]
+    fn generator_of(&self, block: u32) -> u32 {
+        self.entries[block as usize + 1].link
+    }
+
+    /// The neighbour entries of the cell at `block`.
+    #[inline]
+    fn neighbors_of(&self, block: u32) -> &[Entry] {
+        let b = block as usize;
+        &self.entries[b + 2..b + 2 + self.entries[b].link as usize]
+    }
+
+    /// `sign(L_j(u) - L_k(u))` for the cell at block `k` and its neighbour entry `j`, at a
+    /// unit query `u`, exactly.
+    ///
+    /// Filter: a dual point rounded to f64 and then to f32 has relative error below
+    /// `2^-24 (1 + 2^-28)` per coordinate, and the f64 dot product adds `gamma(3)`, so the
+    /// computed `u . P~` is within `6e-8 |P|_1` of `u . P` (`|u_k| <= 1 + 2 U`), and the
+    /// computed difference within `6e-8 (|P_j|_1 + |P_k|_1) + U |d|`; `FILTER` doubles that.
+    /// `UNDERFLOW` covers coordinates rounded to zero or subnormal in f32. Any non-finite
+    /// value fails both tests. The exact stage is [`compare_proximity`] on the f64 planes (the
+    /// same sign, as `t > 0`).
+    #[inline]
+    fn compare(&self, u: &[f64; 3], here: (f64, f64), k: u32, j: &Entry) -> Sign {
+        const FILTER: f64 = 1.2e-7;
+        const UNDERFLOW: f64 = 1e-36;
+        let (value, size) = dot_and_size(u, &j.point);
+        let d = value - here.0;
+        let bound = FILTER * (size + here.1) + UNDERFLOW;
+        if d > bound {
+            Sign::Positive
+        } else if d < -bound {
+            Sign::Negative
+        } else {
+            let gj = self.generator_of(j.link);
+            let gk = self.generator_of(k);
+            compare_proximity(u, &self.rows[gj as usize], &self.rows[gk as usize])
+        }
+    }
+
+    /// Greedy walk from block `start` to a cell with maximal proximity at unit direction
+    /// `u`; also reports whether a neighbour of that cell ties with it.
+    #[inline]
+    fn walk_to_maximum(&self, u: &[f64; 3], start: u32) -> (u32, bool) {
+        let mut current = start;
+        'climb: loop {
+            let here = dot_and_size(u, &self.entries[current as usize].point);
+            let mut tie = false;
+            for j in self.neighbors_of(current) {
+                match self.compare(u, here, current, j) {
+                    Sign::Positive => {
+                        current = j.link;
+                        continue 'climb;
+                    }
+                    Sign::Zero => tie = true,
+                    Sign::Negative => {}
+                }
+            }
+            return (current, tie);
+        }
+    }
+
+    #[inline]
+    fn walk(&self, u: &[f64; 3], start: u32) -> u32 {
+        self.walk_to_maximum(u, start).0
+    }
+
+    /// The answer at a cell `best` with maximal proximity at `u`: its generator, or with a
+    /// tied neighbour the smallest generator among the tied cells (found by a search over
+    /// tied neighbours; ties are transitive, so each is tested against `best`).
+    #[inline]
+    fn answer(&self, u: &[f64; 3], (best, tie): (u32, bool)) -> u32 {
+        if !tie {
+            return self.generator_of(best);
+        }
+        let here = dot_and_size(u, &self.entries[best as usize].point);
+        let mut seen = vec![best];
+        let mut next = 0;
+        while next < seen.len() {
+            let k = seen[next];
+            next += 1;
+            for j in self.neighbors_of(k) {
+                if !seen.contains(&j.link) && self.compare(u, here, best, j) == Sign::Zero {
+                    seen.push(j.link);
+                }
+            }
+        }
+        seen.iter()
+            .map(|&k| self.generator_of(k))
+            .min()
+            .expect("bug: empty tie set")
+    }
+
+    /// The bucket-centre owner near unit direction `u`.
+    #[inline]
+    fn start_for(&self, u: &[f64; 3]) -> u32 {
+        let (face, x, y) = grid_cell(u, self.side);
+        let slot = (face as u32 * self.side + y) * self.side + x;
+        self.bucket_owner[slot as usize]
+    }
+
+    /// The generator owning direction `u` (any non-zero length), exactly, with the tie rule
+    /// of the module documentation.
+    #[inline]
+    pub fn locate(&self, u: [f64; 3]) -> u32 {
+        match query_point(u) {
+            Some(u) => self.answer(&u, self.walk_to_maximum(&u, self.start_for(&u))),
+            None => self.first_cell,
+        }
+    }
+
+    /// A generator with maximal proximity at direction `u` taken as it is (no normalisation,
+    /// no tie rule): for callers holding an exact direction such as a cap's centre row.
+    /// Requires finite entries of magnitude at most 2, not all zero.
+    pub(crate) fn owner_of_direction(&self, u: &[f64; 3]) -> u32 {
+        self.generator_of(self.walk(u, self.start_for(u)))
+    }
+
+    /// [`Locator::locate`] for every point, in order.
+    ///
+    /// Points are processed in chunks: every query's bucket is computed first, then while
+    /// query `q` walks, the bucket of `q + 2 AHEAD` and the first block of `q + AHEAD` are
+    /// prefetched, so the memory latencies of several queries overlap.
+    pub fn locate_many(&self, points: &[[f64; 3]]) -> Vec<u32> {
+        const CHUNK: usize = 256;
+        const AHEAD: usize = 8;
+        let mut out = Vec::with_capacity(points.len());
+        let mut queries: Vec<Option<([f64; 3], u32)>> = Vec::with_capacity(CHUNK);
+        for chunk in points.chunks(CHUNK) {
+            queries.clear();
+            queries.extend(chunk.iter().map(|&u| {
+                query_point(u).map(|q| {
+                    let (face, x, y) = grid_cell(&q, self.side);
+                    (q, (face as u32 * self.side + y) * self.side + x)
+                })
+            }));
+            for q in 0..queries.len() {
+                if let Some(Some((_, slot))) = queries.get(q + 2 * AHEAD) {
+                    prefetch(&self.bucket_owner[*slot as usize]);
+                }
+                if let Some(Some((_, slot))) = queries.get(q + AHEAD) {
+                    let block = self.bucket_owner[*slot as usize] as usize;
+                    prefetch(&self.entries[block]);
+                    if let Some(e) = self.entries.get(block + 4) {
+                        prefetch(e);
+                    }
+                }
+                out.push(match queries[q] {
+                    Some((u, slot)) => {
+                        let start = self.bucket_owner[slot as usize];
+                        self.answer(&u, self.walk_to_maximum(&u, start))
+                    }
+                    None => self.first_cell,
+                });
+            }
+        }
+        out
+    }
+
+    /// Whether direction `u` lies in the union of the closed caps, exactly: iff it lies in the
+    /// cap of the generator owning it (the owner has the largest proximity, and `u` is in cap
+    /// `i` iff `L_i(u) >= 1`). The query point is `u` normalised in f64.
+    pub fn in_union(&self, u: [f64; 3]) -> bool {
+        match query_point(u) {
+            Some(q) => {
+                let owner = self.walk(&q, self.start_for(&q));
+                direction_in_cap(&q, &self.rows[self.generator_of(owner) as usize])
+                    != Sign::Negative
+            }
+            None => false,
+        }
+    }
+}
+
+/// The Delaunay neighbours of cell `i`. Two hemispheres (one full great-circle edge, no
+/// vertex) are read from the edge list, since a cell without vertices stores no neighbours.
+pub(crate) fn cell_neighbors(diagram: &Diagram, i: u32) -> Vec<u32> {
+    let listed = diagram.neighbors(i);
+    if !listed.is_empty() || diagram.cell(i).is_none() {
+        return listed.to_vec();
+    }
+    diagram
+        .edges()
+        .iter()
+        .filter(|e| e.vertices.is_none() && e.cells.contains(&i))
+        .map(|e| {
+            if e.cells[0] == i {
+                e.cells[1]
+            } else {
+                e.cells[0]
+            }
+        })
+        .collect()
+}
+
+/// Ask the processor to fetch the cache line holding `value` (a hint; no effect on results).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint that never faults, and the pointer comes from a reference.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            (value as *const T).cast::<i8>(),
+        );
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
+/// `u . p` in f64 and `|p|_1`, for the filter of [`Locator::compare`].
+#[inline]
+fn dot_and_size(u: &[f64; 3], p: &[f32; 3]) -> (f64, f64) {
+    let p = p.map(f64::from);
+    (
+        u[0] * p[0] + u[1] * p[1] + u[2] * p[2],
+        p[0].abs() + p[1].abs() + p[2].abs(),
+    )
+}
+
+/// The normalised f64 query direction, or `None` for a zero or non-finite vector.
+#[inline]
+fn query_point(u: [f64; 3]) -> Option<[f64; 3]> {
+    if !u.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    normalise(u)
+}
