@@ -122,6 +122,14 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Signed area of the spherical triangle `a, b, c` (positive when counter-clockwise seen from
+/// outside).
+fn triangle_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let numerator = dot(a, cross(b, c));
+    let denominator = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
+    2.0 * numerator.atan2(denominator)
+}
+
 
 impl Diagram {
     /// Store cells given as `(generator, vertices, neighbors)` in CSR form.
@@ -244,7 +252,8 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
                     .expect("bug: facet across an edge does not contain the edge's corner");
             }
             debug_assert_eq!((f, slot), (start_facet, start_slot), "bug: cell walk did not close");
-            diagram.cell_area[i as usize] = polygon_area(diagram, i, cell);
+            // Rounding can push the area of a sliver below zero; the true area is positive.
+            diagram.cell_area[i as usize] = polygon_area(diagram, i, cell).max(0.0);
         }
     }
     diagram.neighbor_offsets = diagram.cell_offsets.clone();
@@ -274,9 +283,10 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
     }
 }
 
-/// Area of the convex cell `i` stored at `cell`, by Gauss-Bonnet: 2 pi minus the turning angles
-/// at its vertices, the angles between consecutive edge normals. Unlike a fan of triangles this
-/// stays accurate for long thin cells whose vertices crowd near two antipodal points.
+/// Area of the convex cell `i` stored at `cell`. A cell within 90 degrees of its first vertex is
+/// a fan of triangles (accurate for tiny cells); a larger one uses Gauss-Bonnet, 2 pi minus the
+/// turning angles between consecutive edge normals, which stays accurate for long thin cells
+/// whose vertices crowd near two antipodal points (nearly flat hulls), where the fan does not.
 fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 {
     let vertices = &diagram.cell_vertices[cell.clone()];
     let neighbors = &diagram.cell_neighbors[cell];
@@ -293,6 +303,10 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
             sub(dual_point(diagram.plane(i)), dual_point(diagram.plane(neighbors[k])))
         }
     };
+    let v0 = at(0);
+    if (1..m).all(|k| dot(v0, at(k)) > 0.0) {
+        return (1..m - 1).map(|k| triangle_area(v0, at(k), at(k + 1))).sum();
+    }
     let mut turning = 0.0;
     let mut before = edge_normal(m - 1);
     for k in 0..m {

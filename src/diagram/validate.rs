@@ -457,8 +457,9 @@ impl Diagram {
         let mut total = 0.0;
         for i in 0..self.len() as u32 {
             let Some(cell) = self.cell(i) else { continue };
-            if !(cell.area > 0.0 && cell.area.is_finite()) {
-                report.cell(i, format!("area {} is not positive", cell.area));
+            // A cell's area comes from rounded vertices: a sliver may round to zero, never below.
+            if !(cell.area >= 0.0 && cell.area.is_finite()) {
+                report.cell(i, format!("area {} is negative or not finite", cell.area));
             }
             total += cell.area;
             self.check_cell_convex(i, report);
