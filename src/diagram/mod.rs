@@ -143,11 +143,12 @@ impl Diagram {
     }
 
     /// The unit normal of an edge's great circle, pointing into `cells[0]`'s side:
-    /// `normalize(P_i* - P_j*)`.
+    /// `normalize(P_i* - P_j*)`, evaluated as `c_i t_j - c_j t_i` (the same direction) with an
+    /// error-free product per entry, so it stays accurate when the two dual points are close.
     pub fn edge_normal(&self, edge: &Edge) -> [f64; 3] {
         let a = self.plane(edge.cells[0]);
         let b = self.plane(edge.cells[1]);
-        let d = [0, 1, 2].map(|k| a[k] / a[3] - b[k] / b[3]);
+        let d = [0, 1, 2].map(|k| difference_of_products(a[k], b[3], b[k], a[3]));
         crate::cap::normalise(d).unwrap_or([0.0, 0.0, 0.0])
     }
 
@@ -173,4 +174,11 @@ impl Diagram {
         }
         around
     }
+}
+
+/// `a b - c d` to within about 1.5 ulp (Kahan's algorithm with fused multiply-adds).
+fn difference_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    let cd = c * d;
+    let error = c.mul_add(-d, cd);
+    a.mul_add(b, -cd) + error
 }

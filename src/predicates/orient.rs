@@ -12,7 +12,7 @@
 //!    `det [(a,1); (b,1); (c,1); (d,1)] = -det [b - a; c - a; d - a]`.
 
 use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
-use super::{count_exact, gamma, Counter, Row, Sign};
+use super::{count_exact, gamma, Counter, Row, Sign, U};
 use rug::Integer;
 
 /// Absolute guard for underflow: a product that underflows is off by at most 2^-1075, and such
@@ -284,20 +284,36 @@ impl InteriorReference {
 /// The outward unit normal of the plane through the dual points of the rows `a, b, c`
 /// (oriented so that `a, b, c` run counter-clockwise seen from the side it points to): the
 /// direction of the Voronoi vertex where the cells of `a, b, c` meet. Not a predicate but a
-/// rounded construction: when the f64 cofactors are not accurate to about 2^-30 relative (dual
-/// points very close together, as for caps in a tiny region), they are recomputed exactly.
-/// `None` when the three dual points are collinear.
+/// rounded construction, accurate to about 2^-40 relative: `(P_b - P_a) x (P_c - P_a)` in f64
+/// when its error bound allows that, else (dual points very close together, as for caps in a
+/// tiny region) the exact cofactors, rounded. `None` when the three dual points are collinear.
 pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
-    // For y beyond the plane, det [a; b; c; y] = y . k < 0, so the outward normal is -k_xyz.
-    let (k, perm) = cofactors(a, b, c);
-    let largest = k[..3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let error = (0..3).fold(0.0f64, |m, j| m.max(COFACTOR_BOUND * perm[j]));
-    let normal = if error <= largest * 9.313225746154785e-10 && largest > UNDERFLOW_GUARD {
-        [-k[0], -k[1], -k[2]]
-    } else {
-        count_exact(Counter::Other);
-        exact_normal(a, b, c)?
-    };
+    let point = |h: &Row| [h[0] / h[3], h[1] / h[3], h[2] / h[3]];
+    let (pa, pb, pc) = (point(a), point(b), point(c));
+    let d1 = [pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]];
+    let d2 = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
+    let normal = [
+        d1[1] * d2[2] - d1[2] * d2[1],
+        d1[2] * d2[0] - d1[0] * d2[2],
+        d1[0] * d2[1] - d1[1] * d2[0],
+    ];
+    // Each dual point coordinate is off by at most U |P| (one division); a difference adds one
+    // rounding, so every d entry is within delta = 3 U M of the exact one (M the largest
+    // coordinate). A cross product entry is then within 2 delta (D1 + D2) + 2 delta^2 plus its own
+    // three roundings, 3 U 2 D1 D2 (D the largest entry of d). Doubled for safety.
+    let largest = |v: &[f64; 3]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let m = largest(&pa).max(largest(&pb)).max(largest(&pc));
+    let (big1, big2) = (largest(&d1), largest(&d2));
+    let delta = 3.0 * U * m;
+    let error = 2.0 * (2.0 * delta * (big1 + big2) + 2.0 * delta * delta + 6.0 * U * big1 * big2);
+    let size = largest(&normal);
+    let normal =
+        if size.is_finite() && size > UNDERFLOW_GUARD && error <= size * 9.094947017729282e-13 {
+            normal
+        } else {
+            count_exact(Counter::Other);
+            exact_normal(a, b, c)?
+        };
     let norm = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
     Some(normal.map(|x| x / norm))
 }
