@@ -36,13 +36,17 @@ impl Planes {
             "bug: more planes than u32 indices"
         );
         let mut owner: Vec<u32> = (0..rows.len() as u32).collect();
-        // The first row of every rounded quotient; further distinct planes with the same
-        // rounded quotient (rare) in `more`.
-        let mut first: FxHashMap<[u64; 3], u32> = FxHashMap::default();
+        // The first row of every rounded quotient, keyed by a 64-bit mix of the quotient's
+        // bits (rows with equal quotients have equal keys; rows with equal keys are compared
+        // exactly); further distinct planes with the same key (rare) in `more`.
+        let mut first: FxHashMap<u64, u32> = FxHashMap::default();
         first.reserve(rows.len());
-        let mut more: FxHashMap<[u64; 3], Vec<u32>> = FxHashMap::default();
+        let mut more: FxHashMap<u64, Vec<u32>> = FxHashMap::default();
         for (i, row) in rows.iter().enumerate() {
-            let key = [0, 1, 2].map(|k| (row[k] / row[3] + 0.0).to_bits());
+            let key = [0, 1, 2].iter().fold(0u64, |h, &k| {
+                let bits = (row[k] / row[3] + 0.0).to_bits();
+                (h.rotate_left(21) ^ bits).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            });
             let j = *first.entry(key).or_insert(i as u32);
             if j == i as u32 {
                 continue;
@@ -109,36 +113,25 @@ impl Planes {
 /// other, so a walk from the previous insertion is short. The order affects speed only, never
 /// the result.
 pub fn insertion_order(planes: &Planes, indices: &[u32], seed: u64) -> Vec<u32> {
-    let mut order = indices.to_vec();
+    // Keys are computed in input order (sequential reads of the rows), then shuffled together
+    // with their indices, so that no step reads the rows in random order.
+    let key = |i: u32| {
+        let row = planes.row(i);
+        cube_hilbert_key([row[0], row[1], row[2]])
+    };
+    let mut keyed: Vec<(u64, u32)> = indices.iter().map(|&i| (key(i), i)).collect();
     let mut state = seed ^ 0x9e37_79b9_7f4a_7c15;
-    for i in (1..order.len()).rev() {
+    for i in (1..keyed.len()).rev() {
         let j = (splitmix64(&mut state) % (i as u64 + 1)) as usize;
-        order.swap(i, j);
+        keyed.swap(i, j);
     }
-    let mut keyed: Vec<u64> = Vec::with_capacity(order.len());
-    let mut end = order.len();
+    let mut end = keyed.len();
     while end > 0 {
         let start = if end <= 64 { 0 } else { end / 2 };
-        keyed.clear();
-        keyed.extend(order[start..end].iter().map(|&i| {
-            let row = planes.row(i);
-            (cube_hilbert_key([row[0], row[1], row[2]]) << 24) | u64::from(i) & 0xff_ffff
-        }));
-        // Indices above 2^24 do not fit beside the key; sort pairs then.
-        if order.len() <= 1 << 24 {
-            keyed.sort_unstable();
-            for (slot, key) in order[start..end].iter_mut().zip(&keyed) {
-                *slot = (*key & 0xff_ffff) as u32;
-            }
-        } else {
-            order[start..end].sort_by_cached_key(|&i| {
-                let row = planes.row(i);
-                cube_hilbert_key([row[0], row[1], row[2]])
-            });
-        }
+        keyed[start..end].sort_unstable();
         end = start;
     }
-    order
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 /// Position of a direction along a Hilbert curve on one face of the cube map (40 bits: 3 for

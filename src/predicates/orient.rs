@@ -284,7 +284,7 @@ impl InteriorReference {
 /// The outward unit normal of the plane through the dual points of the rows `a, b, c`
 /// (oriented so that `a, b, c` run counter-clockwise seen from the side it points to): the
 /// direction of the Voronoi vertex where the cells of `a, b, c` meet. Not a predicate but a
-/// rounded construction, accurate to about 2^-40 relative: `(P_b - P_a) x (P_c - P_a)` in f64
+/// rounded construction, accurate to about 2^-36 relative: `(P_b - P_a) x (P_c - P_a)` in f64
 /// when its error bound allows that, else (dual points very close together, as for caps in a
 /// tiny region) the exact cofactors, rounded. `None` when the three dual points are collinear.
 pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
@@ -308,7 +308,7 @@ pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
     let error = 2.0 * (2.0 * delta * (big1 + big2) + 2.0 * delta * delta + 6.0 * U * big1 * big2);
     let size = largest(&normal);
     let normal =
-        if size.is_finite() && size > UNDERFLOW_GUARD && error <= size * 9.094947017729282e-13 {
+        if size.is_finite() && size > UNDERFLOW_GUARD && error <= size * 1.4551915228366852e-11 {
             normal
         } else {
             count_exact(Counter::Other);
