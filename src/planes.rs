@@ -52,7 +52,10 @@ impl Planes {
                 continue;
             }
             let group = more.entry(key).or_default();
-            match group.iter().find(|&&k| proportional(&rows[k as usize], row)) {
+            match group
+                .iter()
+                .find(|&&k| proportional(&rows[k as usize], row))
+            {
                 Some(&k) => owner[i] = k,
                 None => group.push(i as u32),
             }

@@ -2,6 +2,7 @@
 
 mod check;
 mod explain;
+mod queries;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use spherical_laguerre::cap::{Cap, RadiusUnit, EARTH_RADIUS_KM};
@@ -53,6 +54,45 @@ enum Command {
         #[command(flatten)]
         input: InputArgs,
     },
+    /// Locate query points: CSV `cell,inside`, one row per point (the owning generator, and
+    /// whether the point lies in the union of the caps).
+    Locate {
+        #[command(flatten)]
+        input: InputArgs,
+        /// CSV of query points with a header: lon,lat (degrees) or x,y,z; `-` reads
+        /// standard input.
+        points: String,
+        #[command(flatten)]
+        query: QueryArgs,
+    },
+    /// The union of the caps as JSON: area (steradians and km^2) and boundary arcs in loops.
+    Union {
+        #[command(flatten)]
+        input: InputArgs,
+        /// Also write the area each cap contributes to the union (cap ∩ its own cell).
+        #[arg(long)]
+        contributions: bool,
+        #[command(flatten)]
+        query: QueryArgs,
+    },
+    /// The connected components of the union of the caps as JSON.
+    Components {
+        #[command(flatten)]
+        input: InputArgs,
+        #[command(flatten)]
+        query: QueryArgs,
+    },
+}
+
+/// How the diagram behind a query is built and where the answer goes.
+#[derive(Args)]
+struct QueryArgs {
+    /// Construction algorithm of the diagram (the answers do not depend on it).
+    #[arg(long, value_enum, default_value = "clip")]
+    method: MethodArg,
+    /// Write to this file instead of standard output.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
 }
 
 /// How caps are read: shared by every subcommand.
@@ -63,7 +103,7 @@ struct InputArgs {
     /// Unit of the radius column.
     #[arg(long, value_enum, default_value = "deg")]
     radius_unit: UnitArg,
-    /// Sphere radius for `--radius-unit km`.
+    /// Sphere radius in km, for `--radius-unit km` and the `area_km2` of `union`.
     #[arg(long, default_value_t = EARTH_RADIUS_KM, allow_negative_numbers = true)]
     sphere_radius_km: f64,
 }
@@ -137,26 +177,9 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
         } => {
             let table = input.read()?;
             let (diagram, fallbacks, seconds) = construct(&table.caps, method.into());
-            let name = output
-                .as_ref()
-                .map_or_else(|| "<stdout>".to_string(), |p| p.display().to_string());
-            let written = match output {
-                Some(path) => {
-                    let file = File::create(&path).map_err(|error| Failure::Write {
-                        file: name.clone(),
-                        error,
-                    })?;
-                    emit(&diagram, format, fallbacks, seconds, file)
-                }
-                None => emit(
-                    &diagram,
-                    format,
-                    fallbacks,
-                    seconds,
-                    std::io::stdout().lock(),
-                ),
-            };
-            written.map_err(|error| Failure::Write { file: name, error })?;
+            write_output(output.as_ref(), |out| {
+                emit(&diagram, format, fallbacks, seconds, out)
+            })?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { input } => {
@@ -167,6 +190,17 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             let table = input.read()?;
             explain::run(&table)
         }
+        Command::Locate {
+            input,
+            points,
+            query,
+        } => queries::locate(&input, &points, &query),
+        Command::Union {
+            input,
+            contributions,
+            query,
+        } => queries::union(&input, contributions, &query),
+        Command::Components { input, query } => queries::components(&input, &query),
     }
 }
 
@@ -209,33 +243,64 @@ impl InputArgs {
         Ok(match self.radius_unit {
             UnitArg::Deg => RadiusUnit::Degrees,
             UnitArg::Rad => RadiusUnit::Radians,
-            UnitArg::Km => {
-                let r = self.sphere_radius_km;
-                if !(r.is_finite() && r > 0.0) {
-                    return Err(Failure::Usage(format!(
-                        "--sphere-radius-km {r} must be finite and positive"
-                    )));
-                }
-                RadiusUnit::Kilometres {
-                    sphere_radius_km: r,
-                }
-            }
+            UnitArg::Km => RadiusUnit::Kilometres {
+                sphere_radius_km: self.sphere_radius()?,
+            },
         })
+    }
+
+    /// The validated `--sphere-radius-km` value.
+    fn sphere_radius(&self) -> Result<f64, Failure> {
+        let r = self.sphere_radius_km;
+        if r.is_finite() && r > 0.0 {
+            Ok(r)
+        } else {
+            Err(Failure::Usage(format!(
+                "--sphere-radius-km {r} must be finite and positive"
+            )))
+        }
     }
 
     /// Read and validate the caps (at least one).
     fn read(&self) -> Result<CapTable, Failure> {
         let unit = self.unit()?;
-        let failure = |error| Failure::Input {
-            file: self.input.clone(),
-            error,
-        };
-        if self.input == "-" {
-            io::read_caps(std::io::stdin().lock(), unit).map_err(failure)
-        } else {
-            let file = File::open(&self.input)
-                .map_err(|e| failure(InputError::Read(format!("cannot open: {e}"))))?;
-            io::read_caps(std::io::BufReader::with_capacity(1 << 16, file), unit).map_err(failure)
-        }
+        read_file(&self.input, |reader| io::read_caps(reader, unit))
     }
+}
+
+/// Open `path` (`-` is standard input) and parse it with `parse`; errors name the file.
+pub(crate) fn read_file<T>(
+    path: &str,
+    parse: impl FnOnce(Box<dyn std::io::Read + '_>) -> Result<T, InputError>,
+) -> Result<T, Failure> {
+    let failure = |error| Failure::Input {
+        file: path.to_string(),
+        error,
+    };
+    if path == "-" {
+        parse(Box::new(std::io::stdin().lock())).map_err(failure)
+    } else {
+        let file =
+            File::open(path).map_err(|e| failure(InputError::Read(format!("cannot open: {e}"))))?;
+        parse(Box::new(std::io::BufReader::with_capacity(1 << 16, file))).map_err(failure)
+    }
+}
+
+/// Run `write` on `output` (a new file) or on standard output; errors name the destination.
+pub(crate) fn write_output(
+    output: Option<&PathBuf>,
+    write: impl FnOnce(Box<dyn Write + '_>) -> std::io::Result<()>,
+) -> Result<(), Failure> {
+    let name = output.map_or_else(|| "<stdout>".to_string(), |p| p.display().to_string());
+    let written = match output {
+        Some(path) => {
+            let file = File::create(path).map_err(|error| Failure::Write {
+                file: name.clone(),
+                error,
+            })?;
+            write(Box::new(file))
+        }
+        None => write(Box::new(std::io::stdout().lock())),
+    };
+    written.map_err(|error| Failure::Write { file: name, error })
 }

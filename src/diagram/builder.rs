@@ -130,7 +130,6 @@ fn triangle_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     2.0 * numerator.atan2(denominator)
 }
 
-
 impl Diagram {
     /// Store cells given as `(generator, vertices, neighbors)` in CSR form.
     fn set_cells(&mut self, mut cells: Vec<(u32, Vec<u32>, Vec<u32>)>) {
@@ -251,7 +250,11 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
                     .find(|&s| facets.corners[s] == i)
                     .expect("bug: facet across an edge does not contain the edge's corner");
             }
-            debug_assert_eq!((f, slot), (start_facet, start_slot), "bug: cell walk did not close");
+            debug_assert_eq!(
+                (f, slot),
+                (start_facet, start_slot),
+                "bug: cell walk did not close"
+            );
             // Rounding can push the area of a sliver below zero; the true area is positive.
             diagram.cell_area[i as usize] = polygon_area(diagram, i, cell).max(0.0);
         }
@@ -300,12 +303,17 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
         if dot(n, n) > 1e-6 {
             n
         } else {
-            sub(dual_point(diagram.plane(i)), dual_point(diagram.plane(neighbors[k])))
+            sub(
+                dual_point(diagram.plane(i)),
+                dual_point(diagram.plane(neighbors[k])),
+            )
         }
     };
     let v0 = at(0);
     if (1..m).all(|k| dot(v0, at(k)) > 0.0) {
-        return (1..m - 1).map(|k| triangle_area(v0, at(k), at(k + 1))).sum();
+        return (1..m - 1)
+            .map(|k| triangle_area(v0, at(k), at(k + 1)))
+            .sum();
     }
     let mut turning = 0.0;
     let mut before = edge_normal(m - 1);

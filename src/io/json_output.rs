@@ -64,12 +64,12 @@ pub fn write_summary_json<W: Write>(summary: &Summary, mut out: W) -> io::Result
     out.flush()
 }
 
-fn float<W: Write>(out: &mut W, x: f64) -> io::Result<()> {
+pub(super) fn float<W: Write>(out: &mut W, x: f64) -> io::Result<()> {
     // serde_json prints the shortest round-trip form, and `null` for a non-finite value.
     serde_json::to_writer(out, &x).map_err(io::Error::other)
 }
 
-fn vector<W: Write>(out: &mut W, v: [f64; 3]) -> io::Result<()> {
+pub(super) fn vector<W: Write>(out: &mut W, v: [f64; 3]) -> io::Result<()> {
     out.write_all(b"[")?;
     float(out, v[0])?;
     out.write_all(b",")?;
@@ -80,7 +80,7 @@ fn vector<W: Write>(out: &mut W, v: [f64; 3]) -> io::Result<()> {
 }
 
 /// A decimal integer, without the formatting machinery (indices are most of the output).
-fn index<W: Write>(out: &mut W, mut i: u32) -> io::Result<()> {
+pub(super) fn index<W: Write>(out: &mut W, mut i: u32) -> io::Result<()> {
     let mut digits = [0u8; 10];
     let mut start = digits.len();
     loop {
@@ -94,7 +94,10 @@ fn index<W: Write>(out: &mut W, mut i: u32) -> io::Result<()> {
     out.write_all(&digits[start..])
 }
 
-fn indices<W: Write>(out: &mut W, items: impl IntoIterator<Item = u32>) -> io::Result<()> {
+pub(super) fn indices<W: Write>(
+    out: &mut W,
+    items: impl IntoIterator<Item = u32>,
+) -> io::Result<()> {
     out.write_all(b"[")?;
     for (k, i) in items.into_iter().enumerate() {
         if k > 0 {

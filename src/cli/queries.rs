@@ -1,0 +1,64 @@
+//! `slvd locate`, `slvd union`, `slvd components`: the queries answered through the diagram.
+
+use super::{read_file, write_output, Failure, InputArgs, QueryArgs};
+use spherical_laguerre::io;
+use spherical_laguerre::locate::Locator;
+use spherical_laguerre::{components as comp, diagram, union as uni, Diagram};
+use std::process::ExitCode;
+
+/// The diagram of the caps of `input`, built as `query` says.
+fn build(input: &InputArgs, query: &QueryArgs) -> Result<Diagram, Failure> {
+    let table = input.read()?;
+    // `read` rejects an input without data rows, the only error of `diagram`.
+    diagram(&table.caps, query.method.into()).map_err(|e| Failure::Usage(e.to_string()))
+}
+
+/// Locate every point of the file `points` in the diagram of `input`; write `cell,inside`.
+pub(crate) fn locate(
+    input: &InputArgs,
+    points: &str,
+    query: &QueryArgs,
+) -> Result<ExitCode, Failure> {
+    if points == "-" && input.input == "-" {
+        return Err(Failure::Usage(
+            "the caps and the points cannot both be read from standard input".into(),
+        ));
+    }
+    let diagram = build(input, query)?;
+    let points = read_file(points, |reader| io::read_points(reader))?;
+    let locator = Locator::new(&diagram);
+    drop(diagram);
+    let cells = locator.locate_many(&points);
+    let inside: Vec<bool> = points.iter().map(|&u| locator.in_union(u)).collect();
+    write_output(query.output.as_ref(), |out| {
+        io::write_locate_csv(&cells, &inside, out)
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Write the area and the boundary of the union of the caps of `input` (and, with
+/// `contributions`, each cap's share of the area).
+pub(crate) fn union(
+    input: &InputArgs,
+    contributions: bool,
+    query: &QueryArgs,
+) -> Result<ExitCode, Failure> {
+    let radius = input.sphere_radius()?;
+    let diagram = build(input, query)?;
+    let boundary = uni::union_boundary(&diagram);
+    let shares = contributions.then(|| uni::cap_contributions(&diagram));
+    write_output(query.output.as_ref(), |out| {
+        io::write_union_json(&boundary, radius, shares.as_deref(), out)
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Write the connected components of the union of the caps of `input`.
+pub(crate) fn components(input: &InputArgs, query: &QueryArgs) -> Result<ExitCode, Failure> {
+    let diagram = build(input, query)?;
+    let found = comp::components(&diagram);
+    write_output(query.output.as_ref(), |out| {
+        io::write_components_json(&found, out)
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
