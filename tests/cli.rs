@@ -231,3 +231,201 @@ fn radius_units() {
         }
     }
 }
+
+/// Write `text` to a fresh temporary file named after `name`; the caller removes it.
+fn temporary(name: &str, text: &str) -> std::path::PathBuf {
+    let path = std::env::temp_dir().join(format!("slvd-cli-{name}-{}.csv", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn floats(value: &Value) -> Vec<f64> {
+    value
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// Area of a cap of angular radius `r`.
+fn cap_area(r: f64) -> f64 {
+    2.0 * std::f64::consts::PI * (1.0 - r.cos())
+}
+
+/// Two caps of radius 15 degrees with centres 20 degrees apart on the equator.
+const OVERLAPPING: &str = "lon,lat,radius\n0,0,15\n20,0,15\n";
+
+#[test]
+fn union_of_two_overlapping_caps() {
+    let (r, d) = (15f64.to_radians(), 20f64.to_radians());
+    // The lens cap_0 ∩ cap_1 by Gauss-Bonnet: two corners turning by the angle `g` between
+    // the radii there, two arcs spanning `2 b` around their centres.
+    let g = ((d.cos() - r.cos() * r.cos()) / (r.sin() * r.sin())).acos();
+    let b = ((r.cos() - d.cos() * r.cos()) / (d.sin() * r.sin())).acos();
+    let lens = 2.0 * (std::f64::consts::PI - g - 2.0 * b * r.cos());
+    let expected = 2.0 * cap_area(r) - lens;
+    // The crossings: on the meridian 10 degrees, where cos 15 = cos 10 cos(lat).
+    let lat = (r.cos() / 10f64.to_radians().cos()).acos();
+    let crossing = |sign: f64| {
+        let (lon, lat) = (10f64.to_radians(), sign * lat);
+        [lon.cos() * lat.cos(), lon.sin() * lat.cos(), lat.sin()]
+    };
+    for method in ["clip", "hull"] {
+        let value = json(&slvd(
+            &[
+                "union",
+                "-",
+                "--method",
+                method,
+                "--contributions",
+                "--sphere-radius-km",
+                "2",
+            ],
+            OVERLAPPING,
+        ));
+        let area = value["area"].as_f64().unwrap();
+        assert!((area - expected).abs() < 1e-12, "{area} vs {expected}");
+        assert!((value["area_km2"].as_f64().unwrap() - 4.0 * area).abs() < 1e-12);
+        let shares = floats(&value["contributions"]);
+        assert_eq!(shares.len(), 2);
+        assert!((shares[0] - expected / 2.0).abs() < 1e-12);
+        assert!((shares[0] + shares[1] - area).abs() < 1e-12);
+        assert_eq!(value["loops"], serde_json::json!([[0, 1]]));
+        let arcs = value["arcs"].as_array().unwrap();
+        assert_eq!(arcs.len(), 2);
+        // Counter-clockwise around cap 0 (seen from outside) the outer arc runs from the
+        // northern crossing to the southern one; the arc of cap 1 closes the loop.
+        let expected_ends = [(0, 1.0, -1.0), (1, -1.0, 1.0)];
+        for (arc, (circle, from, to)) in arcs.iter().zip(expected_ends) {
+            assert_eq!(arc["circle"], circle);
+            for (got, sign) in [(&arc["from"], from), (&arc["to"], to)] {
+                let (got, want) = (floats(got), crossing(sign));
+                for k in 0..3 {
+                    assert!((got[k] - want[k]).abs() < 1e-12, "{arc}");
+                }
+            }
+        }
+    }
+    let value = json(&slvd(&["components", "-"], OVERLAPPING));
+    assert_eq!(value, serde_json::json!({"count": 1, "component": [0, 0]}));
+}
+
+#[test]
+fn two_far_caps_two_components_two_full_circles() {
+    let input = "lon,lat,radius\n0,0,15\n180,0,10\n";
+    let value = json(&slvd(&["union", "-"], input));
+    let expected = cap_area(15f64.to_radians()) + cap_area(10f64.to_radians());
+    assert!((value["area"].as_f64().unwrap() - expected).abs() < 1e-12);
+    let earth = 6371.0088f64;
+    let km2 = value["area_km2"].as_f64().unwrap();
+    assert!((km2 - expected * earth * earth).abs() < 1e-6 * km2);
+    assert_eq!(
+        value["arcs"],
+        serde_json::json!([{"circle": 0, "full": true}, {"circle": 1, "full": true}])
+    );
+    assert_eq!(value["loops"], serde_json::json!([[0], [1]]));
+    assert!(value.get("contributions").is_none());
+    let value = json(&slvd(&["components", "-"], input));
+    assert_eq!(value, serde_json::json!({"count": 2, "component": [0, 1]}));
+}
+
+#[test]
+fn components_chain_and_hidden_cap() {
+    // 0 and 2 meet, 1 is alone, 3 lies inside 0 (an empty cell), 4 repeats 1.
+    let input = "lon,lat,radius\n0,0,10\n90,0,5\n15,0,10\n1,0,1\n90,0,5\n";
+    let value = json(&slvd(&["components", "-", "--method", "hull"], input));
+    assert_eq!(
+        value,
+        serde_json::json!({"count": 2, "component": [0, 1, 0, 0, 1]})
+    );
+}
+
+#[test]
+fn locate_points_in_order_ties_and_boundary() {
+    // Cap 0 is the single point (1,0,0): radius 0, cos 0 = 1 exactly, so the query (1,0,0)
+    // lies exactly on its circle (L_0 = 1) and is inside the union. Cap 2 repeats cap 1 (a
+    // duplicate is never the answer). At (-1,0,0) caps 1, 3, 4 tie exactly (L = 0): the
+    // answer is the smallest index, 1; at lon 180 caps 1 and 4 tie.
+    let caps = temporary(
+        "locate-caps",
+        "x,y,z,radius\n1,0,0,0\n0,0,1,20\n0,0,1,20\n0,-1,0,30\n0,0,-1,20\n",
+    );
+    let caps_path = caps.to_str().unwrap();
+    let points = "# queries\nlon,lat\n0,0\n0,90\n\n45,89\n-90,10\n10,-5\n180,0\n";
+    let output = slvd(&["locate", caps_path, "-"], points);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(
+        stdout(&output),
+        "cell,inside\n0,true\n1,true\n1,true\n3,true\n0,false\n1,false\n"
+    );
+    // The same points as vectors, through a file, into a file, with the other method.
+    let points = temporary(
+        "locate-points",
+        "x,y,z\n2,0,0\n0,0,5\n0,-1,0.2\n-1,0,0\n0,0,-1\n",
+    );
+    let out = std::env::temp_dir().join(format!("slvd-cli-locate-{}.csv", std::process::id()));
+    let output = slvd(
+        &[
+            "locate",
+            caps_path,
+            points.to_str().unwrap(),
+            "--method",
+            "hull",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let written = std::fs::read_to_string(&out).unwrap();
+    for path in [&caps, &points, &out] {
+        std::fs::remove_file(path).unwrap();
+    }
+    assert_eq!(
+        written,
+        "cell,inside\n0,true\n1,true\n3,true\n1,false\n4,true\n"
+    );
+}
+
+#[test]
+fn locate_bad_points_name_row_and_column() {
+    let caps = temporary("bad-points-caps", OVERLAPPING);
+    let caps_path = caps.to_str().unwrap();
+    let cases = [
+        ("lon,lat\n0,0\n# c\n0,abc\n", "row 1 (line 4), column lat"),
+        ("lon,lat\n0,95\n", "row 0 (line 2), column lat"),
+        ("x,y,z\n1,0,0\n0,0,0\n", "row 1 (line 3), column x,y,z"),
+        ("x,y,z\n1,nan,0\n", "row 0 (line 2), column y"),
+        ("lon,lat\n0,0\n1\n", "row 1 (line 3): 1 fields"),
+        ("lon\n0\n", "no column `lat`"),
+        ("lon,lat\n", "no data rows"),
+    ];
+    for (points, expected) in cases {
+        let output = slvd(&["locate", caps_path, "-"], points);
+        assert_eq!(output.status.code(), Some(2), "{points:?}");
+        let message = stderr(&output);
+        assert!(
+            message.starts_with("slvd: -: ") && message.contains(expected),
+            "{points:?}: {message}"
+        );
+        assert!(!message.contains("panicked"), "{message}");
+    }
+    let output = slvd(&["locate", "-", "-"], OVERLAPPING);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(stderr(&output).contains("both be read from standard input"));
+    let output = slvd(&["locate", caps_path, "/nonexistent/points.csv"], "");
+    assert_eq!(output.status.code(), Some(2));
+    assert!(stderr(&output).contains("/nonexistent/points.csv: cannot open"));
+    std::fs::remove_file(&caps).unwrap();
+    // Bad caps are reported by every query command like by `diagram`.
+    for command in [
+        &["union", "-"][..],
+        &["components", "-"],
+        &["locate", "-", "x"],
+    ] {
+        let output = slvd(command, "lon,lat,radius\n0,0,1\n0,abc,1\n");
+        assert_eq!(output.status.code(), Some(2));
+        assert!(stderr(&output).starts_with("slvd: -: row 1 (line 3), column lat"));
+    }
+}
