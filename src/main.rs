@@ -1,7 +1,10 @@
 //! `slvd`: the command line of the spherical Laguerre Voronoi diagram library.
 //!
 //! Subcommands: `diagram` (the diagram as JSON, or a summary), `check` (both algorithms,
-//! compared), `explain` (the polytope I(G) beside the hull C(G*), for teaching). Exit codes:
+//! compared), `explain` (the polytope I(G) beside the hull C(G*), for teaching), and the
+//! queries answered through the diagram: `locate` (owner of each query point and whether it
+//! is in the union of the caps, CSV), `union` (area and boundary of the union, JSON) and
+//! `components` (connected components of the union, JSON). Exit codes:
 //! 0 success, 1 the two methods disagree (`check`), 2 bad input or usage. User input never
 //! makes it panic; errors read `slvd: <file>: row N (line L), column C: ...`.
 
