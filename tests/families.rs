@@ -117,6 +117,45 @@ fn three_caps_are_three_lunes() {
     });
 }
 
+/// Three caps whose polygon normal has a tiny x component (the exact axis of the flat case):
+/// a builder that trusted the sign of that rounded component reversed every lune.
+#[test]
+fn three_lunes_keep_their_orientation_when_the_normal_is_nearly_perpendicular_to_the_axis() {
+    let caps = [
+        cap(
+            [
+                -1.4477680545790386,
+                -0.24407058280682292,
+                -1.1686425289665343,
+            ],
+            1.0087707769967431,
+        ),
+        cap(
+            [0.8026477449500365, 0.1809654221105698, 0.7244788483397422],
+            0.42226331793724137,
+        ),
+        cap(
+            [
+                -2.4426822189313855,
+                -0.46463078284771375,
+                -2.151023373999912,
+            ],
+            1.2617431045984053,
+        ),
+    ];
+    each_method(
+        "flat, normal nearly perpendicular to its axis",
+        &caps,
+        |d| {
+            assert_eq!(d.nonempty_count(), 3);
+            assert_eq!(d.vertices().len(), 2);
+            for i in 0..3 {
+                assert!(area(d, i) > 0.0, "lune {i} has area {}", area(d, i));
+            }
+        },
+    );
+}
+
 #[test]
 fn four_caps_are_a_tetrahedron() {
     let caps = [

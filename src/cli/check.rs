@@ -11,8 +11,10 @@ use std::process::ExitCode;
 /// How many differences the report lists.
 const SHOWN_DIFFERENCES: usize = 10;
 
-/// Build with `clip` and with `hull`, print the sizes, exact fallbacks and times of each and
-/// whether they agree; exit 0 when they agree, 1 when they do not.
+/// Build with `clip` and with `hull`, print the sizes, exact fallbacks and times of each,
+/// whether each passes `Diagram::validate` and whether they agree; exit 0 when both are valid
+/// and agree, 1 otherwise. (Both share the builder, so agreement alone would not catch a
+/// builder fault.)
 pub(crate) fn run(file: &str, table: &CapTable) -> Result<ExitCode, Failure> {
     let clip = construct(&table.caps, Method::Clip);
     let hull = construct(&table.caps, Method::Hull);
@@ -48,8 +50,28 @@ pub(crate) fn run(file: &str, table: &CapTable) -> Result<ExitCode, Failure> {
             let _ = writeln!(report, "  - {difference}");
         }
     }
+    let mut valid = true;
+    for (diagram, _, _) in [&clip, &hull] {
+        let name = diagram.method().name();
+        match diagram.validate() {
+            Ok(()) => {
+                let _ = writeln!(report, "validate {name}: ok");
+            }
+            Err(violations) => {
+                valid = false;
+                let _ = writeln!(
+                    report,
+                    "validate {name}: {} violation(s); the first:",
+                    violations.len()
+                );
+                for violation in violations.iter().take(SHOWN_DIFFERENCES) {
+                    let _ = writeln!(report, "  - {violation}");
+                }
+            }
+        }
+    }
     print(&report)?;
-    Ok(if differences.is_empty() {
+    Ok(if differences.is_empty() && valid {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)

@@ -19,7 +19,8 @@ pub enum DualComplex {
     Segment { ends: [u32; 2] },
     /// conv(G*) is a convex polygon (at least three corners, no three on a line), listed
     /// counter-clockwise seen from the side of `+e_axis`: for consecutive corners `a, b, c`,
-    /// `orient4(h_a, h_b, h_c, (e_axis, 0))` is `Negative`. Cells are lunes between the two
+    /// `orient4(h_a, h_b, h_c, (e_axis, 0))` is `Negative` (the exact certificate of the order;
+    /// the builder needs only the order itself). Cells are lunes between the two
     /// antipodal vertices `+-n`, `n` the polygon's normal.
     Polygon { corners: Vec<u32>, axis: usize },
     /// conv(G*) is full-dimensional.
@@ -95,7 +96,7 @@ pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
                 vertices: None,
             }];
         }
-        DualComplex::Polygon { corners, axis } => build_lunes(&mut diagram, &corners, axis),
+        DualComplex::Polygon { corners, .. } => build_lunes(&mut diagram, &corners),
         DualComplex::Polytope(facets) => build_polytope(&mut diagram, &facets),
     }
     diagram
@@ -153,20 +154,19 @@ impl Diagram {
 }
 
 /// Flat conv(G*): two antipodal vertices, one lune per polygon corner.
-fn build_lunes(diagram: &mut Diagram, corners: &[u32], axis: usize) {
+fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
     let points: Vec<[f64; 3]> = corners
         .iter()
         .map(|&g| dual_point(diagram.plane(g)))
         .collect();
-    // The polygon's normal from three of its corners, turned to the side of +e_axis from which
-    // the corners are known (exactly) to run counter-clockwise.
+    // The polygon's normal from three of its corners: any three corners of a convex polygon,
+    // in cyclic order, turn the same way as the polygon, so `plane_normal` already points to
+    // the side from which the corners run counter-clockwise (the side of +e_axis). No sign of
+    // a single rounded component is trusted.
     let m = corners.len();
     let corner = |k: usize| diagram.plane(corners[k]);
-    let mut normal = plane_normal(corner(0), corner(m / 3), corner((2 * m) / 3))
+    let normal = plane_normal(corner(0), corner(m / 3), corner((2 * m) / 3))
         .expect("bug: a polygon's corners are collinear");
-    if normal[axis] < 0.0 {
-        normal = normal.map(|x| -x);
-    }
     diagram.vertices = vec![normal, normal.map(|x| -x)];
     let mut cells = Vec::with_capacity(m);
     for k in 0..m {
