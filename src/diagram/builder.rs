@@ -222,10 +222,26 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
     diagram.cell_vertices = vec![0; total as usize];
     diagram.cell_neighbors = vec![0; total as usize];
 
+    // Each corner beside the facet across its outgoing edge, so that a walk step reads one
+    // place; when every facet is a triangle (the usual case) the facet ranges need no lookup.
+    let slots: Vec<[u32; 2]> = facets
+        .corners
+        .iter()
+        .zip(&facets.across)
+        .map(|(&corner, &across)| [corner, across])
+        .collect();
+    let all_triangles = facets.corners.len() == 3 * facet_count;
+    let range = |f: u32| {
+        if all_triangles {
+            3 * f as usize..3 * f as usize + 3
+        } else {
+            facets.range(f)
+        }
+    };
     let mut walked = vec![false; n];
     for start_facet in 0..facet_count as u32 {
-        for start_slot in facets.range(start_facet) {
-            let i = facets.corners[start_slot];
+        for start_slot in range(start_facet) {
+            let i = slots[start_slot][0];
             if std::mem::replace(&mut walked[i as usize], true) {
                 continue;
             }
@@ -233,21 +249,21 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
                 ..diagram.cell_offsets[i as usize + 1] as usize;
             let (mut f, mut slot) = (start_facet, start_slot);
             for position in cell.clone() {
-                let range = facets.range(f);
+                let facet = range(f);
                 // The corner before i in facet f: the hull edge (previous -> i) leads to the
                 // next facet counter-clockwise around i, across the Voronoi edge between the
                 // cells of i and of that corner.
-                let before = if slot == range.start {
-                    range.end - 1
+                let before = if slot == facet.start {
+                    facet.end - 1
                 } else {
                     slot - 1
                 };
+                let [neighbor, next] = slots[before];
                 diagram.cell_vertices[position] = f;
-                diagram.cell_neighbors[position] = facets.corners[before];
-                f = facets.across[before];
-                slot = facets
-                    .range(f)
-                    .find(|&s| facets.corners[s] == i)
+                diagram.cell_neighbors[position] = neighbor;
+                f = next;
+                slot = range(f)
+                    .find(|&s| slots[s][0] == i)
                     .expect("bug: facet across an edge does not contain the edge's corner");
             }
             debug_assert_eq!(
