@@ -19,10 +19,14 @@
 //! side of the cap's centre. All of these decisions are exact; the crossing points and the
 //! areas are computed in f64.
 //!
-//! Areas come from Gauss-Bonnet on each piece: `area = 2 pi - sum of turning angles - sum of
-//! the geodesic curvature integrals`; geodesic edges contribute nothing, an arc of a circle
-//! of angular radius `r` spanning the angle `phi` around its centre contributes
-//! `phi cos r`.
+//! Accuracy for small caps: every quantity is formed so that it keeps its relative precision
+//! when the caps are tiny. The cap's `1 - cos r = (|c|^2 - t^2) / (|c| (|c| + t))` uses an
+//! error-free evaluation of `|c|^2 - t^2`; crossing points are built in a frame at the cap's
+//! centre from the angle at the centre (spherical law of cosines written in versines); the
+//! area of a piece is a fan from the cap's centre `o`: every geodesic part `p -> q` adds the
+//! signed triangle `(o, p, q)` (from the differences `p - o`, `q - o`), every arc of angle
+//! `phi` adds the sector `phi (1 - cos r)`. Nothing subtracts O(1) quantities, so the
+//! relative error is about `u / r` (the rounding of the points, `u = 2^-53`), not `u / r^2`.
 
 use crate::diagram::Diagram;
 use crate::predicates::{
@@ -84,6 +88,8 @@ fn crossing_key(i: u32, j: u32, branch: Branch) -> CrossingKey {
 struct Event {
     /// `Minus`: the cell boundary enters the cap here; `Plus`: it leaves it.
     branch: Branch,
+    /// The neighbour whose circle makes this crossing (the first one at a merged vertex).
+    other: u32,
     /// The cell edge (index into the cell's neighbours) it is on.
     edge: usize,
     /// At the edge's start vertex (`0`), inside it (`1`, `2`) or at its end vertex (`3`).
@@ -113,39 +119,137 @@ fn centre(row: &Row) -> V3 {
     V3::new(row[0], row[1], row[2])
 }
 
+/// `a b - c d` to within about 1.5 ulp (Kahan's algorithm with fused multiply-adds).
+fn difference_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    let cd = c * d;
+    let error = c.mul_add(-d, cd);
+    a.mul_add(b, -cd) + error
+}
+
+/// `a x b` with every entry to within about 1.5 ulp, also for nearly parallel vectors.
+fn accurate_cross(a: &V3, b: &V3) -> V3 {
+    V3::new(
+        difference_of_products(a[1], b[2], a[2], b[1]),
+        difference_of_products(a[2], b[0], a[0], b[2]),
+        difference_of_products(a[0], b[1], a[1], b[0]),
+    )
+}
+
+/// `|c|^2 - t^2` for a row, with error-free products and a compensated sum: its relative
+/// error stays near `u` when the cap is tiny (`|c| ~ t ~ 1`, the difference `~ r^2`).
+fn emptiness(row: &Row) -> f64 {
+    let mut terms = [0.0; 8];
+    for k in 0..4 {
+        let x = row[k];
+        let p = x * x;
+        let e = x.mul_add(x, -p);
+        let sign = if k == 3 { -1.0 } else { 1.0 };
+        terms[2 * k] = sign * p;
+        terms[2 * k + 1] = sign * e;
+    }
+    // Neumaier's compensated summation: error about u |sum| + u^2 sum |terms|.
+    let (mut sum, mut compensation) = (0.0f64, 0.0f64);
+    for x in terms {
+        let t = sum + x;
+        compensation += if sum.abs() >= x.abs() {
+            (sum - t) + x
+        } else {
+            (x - t) + sum
+        };
+        sum = t;
+    }
+    sum + compensation
+}
+
+/// The circle of a cap row `(c, t)` with its trigonometry in well-conditioned form.
+#[derive(Clone, Copy, Debug)]
+struct Circle {
+    /// `c / |c|`, the cap's centre.
+    axis: V3,
+    cos_r: f64,
+    sin_r: f64,
+    /// `1 - cos r`, accurate also for tiny radii.
+    versine: f64,
+}
+
+impl Circle {
+    fn of(row: &Row) -> Circle {
+        let c = centre(row);
+        let norm = c.norm();
+        let gap = emptiness(row).max(0.0);
+        Circle {
+            axis: c / norm,
+            cos_r: (row[3] / norm).min(1.0),
+            sin_r: gap.sqrt() / norm,
+            versine: gap / (norm * (norm + row[3])),
+        }
+    }
+
+    /// The cap's area `2 pi (1 - cos r)`.
+    fn area(&self) -> f64 {
+        TAU * self.versine
+    }
+
+    /// The angle, counter-clockwise around the axis, from `from` to `to` (points of the
+    /// circle), in `[0, 2 pi)`; from the offsets to the centre, which do not cancel.
+    fn angle(&self, from: &V3, to: &V3) -> f64 {
+        let p = self.radial(from);
+        let q = self.radial(to);
+        let angle = self.axis.dot(&p.cross(&q)).atan2(p.dot(&q));
+        if angle < 0.0 {
+            angle + TAU
+        } else {
+            angle
+        }
+    }
+
+    /// The component of `x` perpendicular to the axis, from `x - axis` (no cancellation).
+    fn radial(&self, x: &V3) -> V3 {
+        let offset = x - self.axis;
+        offset - self.axis * self.axis.dot(&offset)
+    }
+}
+
 /// The crossing point of circles `a` and `b` on `branch` (see [`Branch`]), in f64.
+///
+/// In the frame at `a`'s centre `o` with `e2 = normalize(c_a x c_b)` and `e1 = e2 x o` (the
+/// direction towards `b`), the crossing is `o cos r_a + sin r_a (cos psi e1 +- sin psi e2)`
+/// (`+` for `Plus`, the side of `c_a x c_b`), where the angle `psi` at `o` between `b`'s
+/// centre and the crossing satisfies `cos r_b = cos r_a cos d + sin r_a sin d cos psi`
+/// (`d` the angle between the centres). The numerator `cos r_b - cos r_a cos d` is formed
+/// from versines, `vers r_a + vers d - vers r_b - vers r_a vers d`, so nothing cancels for
+/// small caps.
 fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
-    let (ca, cb) = (centre(a), centre(b));
-    let (aa, bb, ab) = (ca.dot(&ca), cb.dot(&cb), ca.dot(&cb));
-    let n = ca.cross(&cb);
-    let d = n.dot(&n);
-    let q = d - a[3] * a[3] * bb - b[3] * b[3] * aa + 2.0 * a[3] * b[3] * ab;
+    let (ca, cb) = (Circle::of(a), Circle::of(b));
+    let (va, vb) = (centre(a), centre(b));
+    let n = accurate_cross(&va, &vb);
+    let scale = va.norm() * vb.norm();
+    let sin_d = n.norm() / scale;
+    let cos_d = va.dot(&vb) / scale;
+    let vers_d = if cos_d > 0.0 {
+        sin_d * sin_d / (1.0 + cos_d)
+    } else {
+        1.0 - cos_d
+    };
+    let numerator = ca.versine + vers_d - cb.versine - ca.versine * vers_d;
+    let cos_psi = (numerator / (ca.sin_r * sin_d)).clamp(-1.0, 1.0);
+    let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
+    let e2 = n / n.norm();
+    let e1 = e2.cross(&ca.axis);
     let sign = if branch == Branch::Plus { 1.0 } else { -1.0 };
-    let x = ca * (a[3] * bb - b[3] * ab)
-        + cb * (b[3] * aa - a[3] * ab)
-        + n * (sign * q.max(0.0).sqrt());
+    let x = ca.axis * ca.cos_r + (e1 * cos_psi + e2 * (sign * sin_psi)) * ca.sin_r;
     x.normalize()
 }
 
-/// The inward unit normal of the bisector of cell `i` against `j` (`P_i* - P_j*`).
-fn inward_normal(i: &Row, j: &Row) -> V3 {
-    (centre(i) / i[3] - centre(j) / j[3]).normalize()
+/// Signed area of the spherical triangle `o, p, q` (positive when counter-clockwise seen
+/// from outside), from the offsets `p - o`, `q - o` so that tiny triangles keep their
+/// relative precision: `tan(E / 2) = det[o, p, q] / (1 + o.p + p.q + q.o)`.
+fn fan_triangle(o: &V3, p: &V3, q: &V3) -> f64 {
+    let (dp, dq) = (p - o, q - o);
+    let det = o.dot(&dp.cross(&dq));
+    let denominator = 1.0 + o.dot(p) + p.dot(q) + q.dot(o);
+    2.0 * det.atan2(denominator)
 }
-
-/// Signed turning angle from direction `t1` to `t2` at point `x` (left turns positive).
-fn turning(x: &V3, t1: &V3, t2: &V3) -> f64 {
-    x.dot(&t1.cross(t2)).atan2(t1.dot(t2))
-}
-
-/// A smooth piece of a piece's boundary, for Gauss-Bonnet.
-struct Stretch {
-    start_tangent: V3,
-    end_tangent: V3,
-    end: V3,
-    /// Integral of the geodesic curvature.
-    curvature: f64,
-}
-
 /// The crossings of circle `i` with the boundary of its non-empty cell, in boundary order,
 /// with coincidences at vertices resolved (see the module documentation).
 fn events(diagram: &Diagram, i: u32, neighbors: &[u32], corners: &[V3]) -> Vec<Event> {
@@ -188,6 +292,7 @@ fn events(diagram: &Diagram, i: u32, neighbors: &[u32], corners: &[V3]) -> Vec<E
             }
             let mut event = Event {
                 branch,
+                other: j,
                 edge: k,
                 position,
                 point,
@@ -254,10 +359,8 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
     if !cap_nonempty(&row) {
         return none;
     }
-    let c = centre(&row);
-    let cos_r = (row[3] / c.norm()).min(1.0);
     let full = Piece {
-        area: TAU * (1.0 - cos_r),
+        area: Circle::of(&row).area(),
         arcs: vec![CellArc {
             arc: Arc::Full { circle: i },
             start: Vec::new(),
@@ -302,26 +405,21 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             none
         };
     }
-    boundary_piece(diagram, i, &row, neighbors, &corners, list)
+    boundary_piece(diagram, i, &row, &corners, list)
 }
 
-/// The piece when circle `i` crosses the cell boundary: walk it, add up Gauss-Bonnet.
+/// The piece when circle `i` crosses the cell boundary: walk it, add up the fan from the
+/// cap's centre (module documentation).
 fn boundary_piece(
     diagram: &Diagram,
     i: u32,
     row: &Row,
-    neighbors: &[u32],
     corners: &[V3],
     mut list: Vec<Event>,
 ) -> Piece {
-    let m = neighbors.len();
-    let c = centre(row);
-    let axis = c.normalize();
-    let cos_r = (row[3] / c.norm()).min(1.0);
-    let normals: Vec<V3> = neighbors
-        .iter()
-        .map(|&j| inward_normal(row, diagram.plane(j)))
-        .collect();
+    let m = corners.len();
+    let circle = Circle::of(row);
+    let o = circle.axis;
     if let Some(first_entry) = list.iter().position(|e| e.branch == Branch::Minus) {
         list.rotate_left(first_entry);
     }
@@ -331,39 +429,27 @@ fn boundary_piece(
     if list.len() % 2 == 1 {
         list.pop();
     }
-    let mut stretches: Vec<Stretch> = Vec::new();
+    let mut area = 0.0;
     let mut arcs = Vec::new();
-    let geodesic = |from: V3, to: V3, normal: &V3| Stretch {
-        start_tangent: normal.cross(&from).normalize(),
-        end_tangent: normal.cross(&to).normalize(),
-        end: to,
-        curvature: 0.0,
-    };
     for pair in 0..list.len() / 2 {
         let (entry, exit) = (&list[2 * pair], &list[2 * pair + 1]);
         let next = &list[(2 * pair + 2) % list.len()];
         // Along the cell boundary from the entry to the exit.
         if corners.is_empty() || entry.edge == exit.edge && entry.position <= exit.position {
-            stretches.push(geodesic(entry.point, exit.point, &normals[entry.edge]));
+            area += fan_triangle(&o, &entry.point, &exit.point);
         } else {
             let mut edge = entry.edge;
             let mut from = entry.point;
             while edge != exit.edge {
                 let to = corners[(edge + 1) % m];
-                stretches.push(geodesic(from, to, &normals[edge]));
+                area += fan_triangle(&o, &from, &to);
                 from = to;
                 edge = (edge + 1) % m;
             }
-            stretches.push(geodesic(from, exit.point, &normals[edge]));
+            area += fan_triangle(&o, &from, &exit.point);
         }
-        // Along the circle from the exit to the next entry.
-        let angle = arc_angle(&axis, cos_r, &exit.point, &next.point, &normals);
-        stretches.push(Stretch {
-            start_tangent: axis.cross(&exit.point).normalize(),
-            end_tangent: axis.cross(&next.point).normalize(),
-            end: next.point,
-            curvature: angle * cos_r,
-        });
+        // Along the circle from the exit to the next entry: a sector of the cap.
+        area += arc_angle(&circle, row, diagram, exit, next) * circle.versine;
         arcs.push(CellArc {
             arc: Arc::Part {
                 circle: i,
@@ -374,41 +460,61 @@ fn boundary_piece(
             end: next.keys.clone(),
         });
     }
-    if stretches.is_empty() {
-        return Piece { area: 0.0, arcs };
-    }
-    let mut area = TAU;
-    for (s, stretch) in stretches.iter().enumerate() {
-        let following = &stretches[(s + 1) % stretches.len()];
-        area -= stretch.curvature;
-        area -= turning(&stretch.end, &stretch.end_tangent, &following.start_tangent);
-    }
     Piece {
-        area: area.max(0.0),
+        area: area.clamp(0.0, circle.area()),
         arcs,
     }
 }
 
-/// The angle, counter-clockwise around `axis`, from `from` to `to` on a circle, in `[0, 2 pi]`.
-/// Near 0 and near 2 pi the rounded points cannot tell the two apart; then the arc is long iff
-/// the point of the circle opposite `from` lies in the cell (on the inner side of every edge).
-fn arc_angle(axis: &V3, cos_r: f64, from: &V3, to: &V3, normals: &[V3]) -> f64 {
-    let p = from - axis * axis.dot(from);
-    let q = to - axis * axis.dot(to);
-    let mut angle = axis.dot(&p.cross(&q)).atan2(p.dot(&q));
-    if angle < 0.0 {
-        angle += TAU;
-    }
-    if angle.min(TAU - angle) < 1e-7 {
-        let opposite = axis * (2.0 * cos_r) - from;
-        let long = normals.iter().all(|n| n.dot(&opposite) >= 0.0);
-        angle = if long {
-            TAU - angle.min(TAU - angle)
-        } else {
-            angle.min(TAU - angle)
+/// The angle, counter-clockwise around the centre, of the arc of circle `row` inside its
+/// cell from the exit `exit` to the following entry `entry`, in `[0, 2 pi]`.
+///
+/// The computed points place the angle correctly except when it is within their rounding
+/// of 0 or of 2 pi (the points nearly coincide); the bound `64 u / sin r` on that angular
+/// error (the points are within a few `u` of the exact ones) is the filter, and the exact
+/// fallback decides which of the two it is:
+/// - both crossings with one neighbour `j` (exit `Plus`, entry `Minus`): the arc is the part
+///   of the circle on the cap's side of the bisector with `j`, the longer one iff the cap's
+///   centre is strictly nearer to the cap than to `j` ([`compare_proximity`]);
+/// - with different neighbours `j` (exit) and `k` (entry): along the circle the part inside
+///   cap `k` runs from the entry (`Minus` of `i, k`) to the `Plus` crossing of `i, k`; an
+///   exit strictly inside cap `k` ([`crossing_side`]) therefore comes just after the entry,
+///   and the arc from it round to the entry is the long one; an exit outside cap `k` comes
+///   just before the entry.
+fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry: &Event) -> f64 {
+    let angle = circle.angle(&exit.point, &entry.point);
+    if exit.other == entry.other {
+        let c = [row[0], row[1], row[2]];
+        let long = compare_proximity(&c, row, diagram.plane(exit.other));
+        return match long {
+            Sign::Positive if angle < PI => {
+                if angle < PI / 2.0 {
+                    TAU
+                } else {
+                    PI
+                }
+            }
+            Sign::Negative if angle > PI => {
+                if angle > 1.5 * PI {
+                    0.0
+                } else {
+                    PI
+                }
+            }
+            Sign::Zero => PI,
+            _ => angle,
         };
     }
-    angle.clamp(0.0, TAU)
+    let tolerance = 64.0 * f64::EPSILON / circle.sin_r.max(f64::MIN_POSITIVE);
+    if angle > tolerance && angle < TAU - tolerance {
+        return angle;
+    }
+    let k = diagram.plane(entry.other);
+    match crossing_side(row, diagram.plane(exit.other), Branch::Plus, k) {
+        Sign::Positive => TAU,
+        Sign::Negative => 0.0,
+        Sign::Zero => angle,
+    }
 }
 
 /// The area of `cap_i ∩ cell_i` for every generator `i` (0 for empty cells and duplicates):
