@@ -495,3 +495,231 @@ fn union_of_cube_corner_caps_through_degree_four_vertices() {
     let rows = cube_corner_caps(1.0 - 1e-3);
     assert_eq!(check_union(&rows), 0);
 }
+
+/// `a b - c d` with fused multiply-adds (Kahan), accurate for nearly equal products.
+fn fma_difference(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    let cd = c * d;
+    a.mul_add(b, -cd) + c.mul_add(-d, cd)
+}
+
+/// `|c|^2 - t^2` of a row, nearly exactly: error-free squares summed in double-double.
+fn row_emptiness(r: &Row) -> f64 {
+    let (mut hi, mut lo) = (0.0f64, 0.0f64);
+    for (k, x) in r.iter().enumerate() {
+        let sign = if k == 3 { -1.0 } else { 1.0 };
+        let p = x * x;
+        for term in [sign * p, sign * x.mul_add(*x, -p)] {
+            let s = hi + term;
+            let v = s - hi;
+            lo += (hi - (s - v)) + (term - v);
+            hi = s;
+        }
+    }
+    hi + lo
+}
+
+/// The exact row's angular radius `atan2(sqrt(|c|^2 - t^2), t)`.
+fn row_radius(r: &Row) -> f64 {
+    row_emptiness(r).max(0.0).sqrt().atan2(r[3])
+}
+
+/// The angle between two rows' centres, `atan2(|a x b|, a . b)` with accurate cross products.
+fn centre_angle(a: &Row, b: &Row) -> f64 {
+    let n = [
+        fma_difference(a[1], b[2], a[2], b[1]),
+        fma_difference(a[2], b[0], a[0], b[2]),
+        fma_difference(a[0], b[1], a[1], b[0]),
+    ];
+    let sin = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    sin.atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+}
+
+fn versine(x: f64) -> f64 {
+    2.0 * (x / 2.0).sin().powi(2)
+}
+
+/// Area of the part of a cap of radius `r` beyond a great circle at distance `delta` from its
+/// centre (`0 < delta < r`): in polar coordinates `(rho, theta)` about the centre the great
+/// circle is `tan rho cos theta = tan delta`, so the area is the integral over
+/// `|theta| <= phi` (`cos phi = tan delta / tan r`) of `cos rho(theta) - cos r`, written as
+/// `2 sin((r + rho) / 2) sin((r - rho) / 2)` (no cancellation), by Simpson's rule.
+fn segment_area(r: f64, delta: f64) -> f64 {
+    assert!(delta > 0.0 && delta < r, "segment: 0 < {delta} < {r}");
+    let phi = (delta.tan() / r.tan()).acos();
+    let f = |theta: f64| {
+        let rho = (delta.tan() / theta.cos()).atan();
+        2.0 * ((r + rho) / 2.0).sin() * ((r - rho) / 2.0).sin()
+    };
+    let steps = 4000;
+    let h = phi / steps as f64;
+    let mut sum = f(0.0) + f(phi);
+    for s in 1..steps {
+        sum += f(s as f64 * h) * if s % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    2.0 * sum * h / 3.0
+}
+
+/// Area of the intersection of caps of radii `ra, rb` with centres `d` apart (crossing
+/// circles): the two segments beyond the great circle through both crossings, at distance
+/// `delta_a` from centre `a` with `tan delta_a = (cos rb - cos ra cos d) / (cos ra sin d)`,
+/// the numerator in versines.
+fn lens_area(ra: f64, rb: f64, d: f64) -> f64 {
+    let numerator = versine(ra) + versine(d) - versine(rb) - versine(ra) * versine(d);
+    let delta_a = (numerator / (ra.cos() * d.sin())).atan();
+    segment_area(ra, delta_a) + segment_area(rb, d - delta_a)
+}
+
+/// Three caps of radius about `r` near the pole, centres `1.5 r` apart in a row; the rows
+/// are exact f64 numbers and the oracle uses their exact radii and centre angles.
+fn three_small_caps(r: f64) -> Vec<Row> {
+    let t1 = r.cos().min(1.0f64.next_down());
+    let r1 = (1.0 - t1 * t1).sqrt().atan2(t1);
+    let x = (1.5 * r1).tan();
+    let side = |x: f64| {
+        // The representable t nearest to giving radius r1.
+        let mut best: Row = [x, 0.0, 1.0, (1.0 + x * x).sqrt() * t1];
+        let mut row = best;
+        row[3] = best[3].next_down().next_down();
+        for _ in 0..5 {
+            if row_emptiness(&row) > 0.0
+                && (row_radius(&row) - r1).abs() < (row_radius(&best) - r1).abs()
+            {
+                best = row;
+            }
+            row[3] = row[3].next_up();
+        }
+        best
+    };
+    vec![side(-x), [0.0, 0.0, 1.0, t1], side(x)]
+}
+
+#[test]
+fn union_of_three_small_caps_is_accurate() {
+    for (r, tolerance) in [(1e-2, 1e-8), (1e-4, 1e-8), (1e-6, 1e-8), (1e-8, 1e-6)] {
+        let rows = three_small_caps(r);
+        let radii: Vec<f64> = rows.iter().map(row_radius).collect();
+        let (d01, d12) = (
+            centre_angle(&rows[0], &rows[1]),
+            centre_angle(&rows[1], &rows[2]),
+        );
+        assert!(centre_angle(&rows[0], &rows[2]) > radii[0] + radii[2]);
+        assert!(d01 < radii[0] + radii[1] && d12 < radii[1] + radii[2]);
+        let expected = radii.iter().map(|&x| TAU * versine(x)).sum::<f64>()
+            - lens_area(radii[0], radii[1], d01)
+            - lens_area(radii[1], radii[2], d12);
+        let d = diagram(&rows);
+        let u = union_boundary(&d);
+        let error = (u.area - expected).abs() / expected;
+        assert!(
+            error < tolerance,
+            "r = {r:e}: area {} vs {expected}, relative error {error:e}",
+            u.area
+        );
+        let contributions: f64 = cap_contributions(&d).iter().sum();
+        assert!((contributions - u.area).abs() <= 1e-12 * u.area);
+        // One loop of four arcs; every endpoint lies on its circle and on a neighbour's, to
+        // the precision of a rounded unit vector.
+        assert_eq!(u.loops.len(), 1);
+        assert_eq!(u.loops[0].len(), 4);
+        let distance = |x: &[f64; 3], row: &Row| {
+            let norm = (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]).sqrt();
+            let chord = (0..3)
+                .map(|k| (x[k] - row[k] / norm).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            2.0 * (chord / 2.0).asin()
+        };
+        for arc in &u.loops[0] {
+            let Arc::Part { circle, from, to } = *arc else {
+                panic!("partial arcs only");
+            };
+            for end in [from, to] {
+                let off = |k: usize| (distance(&end, &rows[k]) - radii[k]).abs() / radii[k];
+                let bound = 1e-14 / r + 1e-12;
+                assert!(
+                    off(circle as usize) < bound,
+                    "r = {r:e}: {}",
+                    off(circle as usize)
+                );
+                assert!(
+                    (0..3).any(|k| k != circle as usize && off(k) < bound),
+                    "r = {r:e}: endpoint on a second circle"
+                );
+            }
+        }
+    }
+}
+
+/// 1000 caps of radius 10-50 km with centres in a region 500 km across, against Monte Carlo
+/// (uniform samples in a cap around the region, tested exactly against nearby caps found by
+/// a grid in the region's tangent frame) within four standard errors.
+#[test]
+fn union_of_station_like_caps_against_monte_carlo() {
+    let km = 1.0 / spherical_laguerre::cap::EARTH_RADIUS_KM;
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    // Region centre and a tangent frame there.
+    let o = unit([0.6, 0.2, 0.75]);
+    let e1 = unit([-o[1], o[0], 0.0]);
+    let e2 = [
+        o[1] * e1[2] - o[2] * e1[1],
+        o[2] * e1[0] - o[0] * e1[2],
+        o[0] * e1[1] - o[1] * e1[0],
+    ];
+    let at = |x: f64, y: f64| unit([0, 1, 2].map(|k| o[k] + x * e1[k] + y * e2[k]));
+    let rows: Vec<Row> = (0..1000)
+        .map(|_| {
+            let c = at(
+                rng.gen_range(-250.0..250.0) * km,
+                rng.gen_range(-250.0..250.0) * km,
+            );
+            let r: f64 = rng.gen_range(10.0..50.0) * km;
+            [c[0], c[1], c[2], r.cos()]
+        })
+        .collect();
+    let u = union_boundary(&diagram(&rows));
+    // Grid of 50 km bins over the tangent-plane coordinates of the centres.
+    let bin = 50.0 * km;
+    let key = |v: &[f64]| {
+        let dot = |a: [f64; 3]| a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
+        let z = dot(o);
+        (
+            (dot(e1) / z / bin).floor() as i64,
+            (dot(e2) / z / bin).floor() as i64,
+        )
+    };
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for (i, r) in rows.iter().enumerate() {
+        grid.entry(key(&r[..3])).or_default().push(i);
+    }
+    // Samples uniform in the cap of radius 420 km around `o` (the caps reach 404 km).
+    let big = 420.0 * km;
+    let region_area = TAU * (1.0 - big.cos());
+    let samples = 400_000;
+    let mut inside = 0usize;
+    for _ in 0..samples {
+        let z = 1.0 - rng.gen_range(0.0..1.0) * (1.0 - big.cos());
+        let a: f64 = rng.gen_range(0.0..TAU);
+        let s = (1.0 - z * z).sqrt();
+        let p = [0, 1, 2].map(|k| z * o[k] + s * (a.cos() * e1[k] + a.sin() * e2[k]));
+        let (bx, by) = key(&p);
+        let hit = (-1..=1).any(|dx| {
+            (-1..=1).any(|dy| {
+                grid.get(&(bx + dx, by + dy)).is_some_and(|list| {
+                    list.iter()
+                        .any(|&i| direction_in_cap(&p, &rows[i]) != Sign::Negative)
+                })
+            })
+        });
+        inside += hit as usize;
+    }
+    let p = inside as f64 / samples as f64;
+    let estimate = p * region_area;
+    let sigma = region_area * (p * (1.0 - p) / samples as f64).sqrt();
+    assert!(
+        (u.area - estimate).abs() < 4.0 * sigma,
+        "area {} vs Monte Carlo {estimate} +- {sigma}",
+        u.area
+    );
+    let arcs = u.loops.iter().flatten().count();
+    assert!(arcs > 30, "a real boundary: {arcs} arcs");
+}
