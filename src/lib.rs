@@ -10,6 +10,7 @@ pub mod cap;
 pub mod clip;
 pub mod components;
 pub mod diagram;
+mod hilbert;
 pub mod hull;
 pub mod io;
 pub mod locate;

@@ -25,6 +25,7 @@
 
 use crate::cap::normalise;
 use crate::diagram::Diagram;
+use crate::hilbert;
 use crate::predicates::{compare_proximity, direction_in_cap, Row, Sign};
 
 /// A point-location index over one diagram (it copies what it needs; the diagram may be
@@ -56,50 +57,6 @@ pub struct Locator {
 struct Entry {
     point: [f32; 3],
     link: u32,
-}
-
-/// Position of grid cell `(x, y)` along a Hilbert curve over a `side x side` grid (`side` a
-/// power of two).
-fn hilbert_key(side: u32, mut x: u32, mut y: u32) -> u64 {
-    let mut key = 0u64;
-    let mut s = side / 2;
-    while s > 0 {
-        let rx = u32::from(x & s != 0);
-        let ry = u32::from(y & s != 0);
-        key += u64::from(s) * u64::from(s) * u64::from((3 * rx) ^ ry);
-        if ry == 0 {
-            if rx == 1 {
-                x = side - 1 - x;
-                y = side - 1 - y;
-            }
-            std::mem::swap(&mut x, &mut y);
-        }
-        s /= 2;
-    }
-    key
-}
-
-/// The grid cell at position `key` along the curve of [`hilbert_key`].
-fn hilbert_cell(side: u32, key: u64) -> (u32, u32) {
-    let (mut x, mut y) = (0u32, 0u32);
-    let mut t = key;
-    let mut s = 1u32;
-    while s < side {
-        let rx = (1 & (t / 2)) as u32;
-        let ry = (1 & (t ^ u64::from(rx))) as u32;
-        if ry == 0 {
-            if rx == 1 {
-                x = s - 1 - x;
-                y = s - 1 - y;
-            }
-            std::mem::swap(&mut x, &mut y);
-        }
-        x += s * rx;
-        y += s * ry;
-        t /= 4;
-        s *= 2;
-    }
-    (x, y)
 }
 
 /// The cube face, and coordinates in `[-1, 1]^2` on it, of a non-zero direction.
@@ -154,7 +111,10 @@ impl Locator {
             .map(|i| {
                 let r = diagram.plane(i);
                 let (face, x, y) = grid_cell(&[r[0], r[1], r[2]], side);
-                ((face as u64) << 40 | hilbert_key(side, x, y), i)
+                (
+                    (face as u64) << 40 | hilbert::index(x, y, side.trailing_zeros()),
+                    i,
+                )
             })
             .collect();
         keyed.sort_unstable();
@@ -211,7 +171,7 @@ impl Locator {
         let mut start = 0; // the first block
         for face in 0..6 {
             for key in 0..per_face as u64 {
-                let (x, y) = hilbert_cell(side, key);
+                let (x, y) = hilbert::cell(key, side.trailing_zeros());
                 start = locator.walk(&bucket_centre(face, x, y, side), start);
                 owners[face * per_face + (y * side + x) as usize] = start;
             }

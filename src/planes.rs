@@ -5,6 +5,7 @@
 //! [`proportional`] predicate.
 
 use crate::cap::Cap;
+use crate::hilbert;
 use crate::predicates::{proportional, Row};
 use rustc_hash::FxHashMap;
 
@@ -148,28 +149,7 @@ fn cube_hilbert_key(v: [f64; 3]) -> u64 {
     let face = axis * 2 + usize::from(v[axis] < 0.0);
     const SIDE: f64 = (1u32 << 18) as f64;
     let grid = |x: f64| (((x + 1.0) * 0.5 * SIDE) as u32).min((1 << 18) - 1);
-    ((face as u64) << 36) | hilbert_index(grid(u), grid(w), 18)
-}
-
-/// Index of cell `(x, y)` along the Hilbert curve over a `2^bits x 2^bits` grid.
-fn hilbert_index(mut x: u32, mut y: u32, bits: u32) -> u64 {
-    let last = (1u32 << bits) - 1;
-    let mut index = 0u64;
-    let mut s = 1u32 << (bits - 1);
-    while s > 0 {
-        let rx = u32::from(x & s != 0);
-        let ry = u32::from(y & s != 0);
-        index += u64::from(s) * u64::from(s) * u64::from((3 * rx) ^ ry);
-        if ry == 0 {
-            if rx == 1 {
-                x = last - x;
-                y = last - y;
-            }
-            std::mem::swap(&mut x, &mut y);
-        }
-        s >>= 1;
-    }
-    index
+    ((face as u64) << 36) | hilbert::index(grid(u), grid(w), 18)
 }
 
 /// One step of the splitmix64 generator: a small, seeded, well-mixed pseudo-random source.
@@ -225,14 +205,5 @@ mod tests {
         let mut sorted = order.clone();
         sorted.sort_unstable();
         assert_eq!(sorted, all);
-    }
-
-    #[test]
-    fn hilbert_index_is_a_bijection_on_a_small_grid() {
-        let mut seen: Vec<u64> = (0..16)
-            .flat_map(|x| (0..16).map(move |y| hilbert_index(x, y, 4)))
-            .collect();
-        seen.sort_unstable();
-        assert_eq!(seen, (0..256).collect::<Vec<u64>>());
     }
 }

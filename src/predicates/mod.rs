@@ -155,6 +155,23 @@ pub fn exact_counts() -> ExactCounts {
 /// unless it underflows.
 pub(crate) const U: f64 = f64::EPSILON / 2.0;
 
+/// Absolute guard for underflow: a product that underflows is off by at most 2^-1075, and such
+/// an error passes through at most two further products with factors of magnitude <= 8
+/// (entries <= 2), so 2^-1000 is far above any accumulated underflow error.
+pub(crate) const UNDERFLOW_GUARD: f64 = 9.332636185032189e-302; // 2^-1000
+
+/// The sign of `value` when it is farther from zero than `bound`: the decision of every filter.
+#[inline]
+pub(crate) fn decide(value: f64, bound: f64) -> Option<Sign> {
+    if value > bound {
+        Some(Sign::Positive)
+    } else if value < -bound {
+        Some(Sign::Negative)
+    } else {
+        None
+    }
+}
+
 /// `gamma(k) = k U / (1 - k U)`, the classic bound on `k` accumulated relative roundings
 /// (Higham, Accuracy and Stability of Numerical Algorithms, Lemma 3.1), rounded up generously.
 pub(crate) const fn gamma(k: u32) -> f64 {

@@ -12,13 +12,8 @@
 //!    `det [(a,1); (b,1); (c,1); (d,1)] = -det [b - a; c - a; d - a]`.
 
 use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
-use super::{count_exact, gamma, Counter, Row, Sign, U};
+use super::{count_exact, decide, gamma, Counter, Row, Sign, U, UNDERFLOW_GUARD};
 use rug::Integer;
-
-/// Absolute guard for underflow: a product that underflows is off by at most 2^-1075, and such
-/// an error passes through at most two further products with factors of magnitude <= 8
-/// (entries <= 2), so 2^-1000 is far above any accumulated underflow error.
-const UNDERFLOW_GUARD: f64 = 9.332636185032189e-302; // 2^-1000
 
 // Error bound of `orient4_filter`. Each of the 24 monomials `a_i b_j c_k d_l` is rounded by one
 // product and one difference inside each 2x2 minor (2 + 2), the product of the two minors (1),
@@ -59,18 +54,6 @@ pub fn orient4_filter(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
     let pn23 = p(c[2], d[3], c[3], d[2]);
     let perm = pm01 * pn23 + pm02 * pn13 + pm03 * pn12 + pm12 * pn03 + pm13 * pn02 + pm23 * pn01;
     decide(det, ORIENT4_BOUND * perm + UNDERFLOW_GUARD)
-}
-
-/// The sign of `value` when it is farther from zero than `bound`.
-#[inline]
-fn decide(value: f64, bound: f64) -> Option<Sign> {
-    if value > bound {
-        Some(Sign::Positive)
-    } else if value < -bound {
-        Some(Sign::Negative)
-    } else {
-        None
-    }
 }
 
 /// The exact stage of [`orient4`].

@@ -1,7 +1,7 @@
 //! Comparison of Laguerre proximities, and proportionality of two planes.
 
 use super::exact::{dyadic_rows, integer_columns, Dyadic};
-use super::{count_exact, gamma, Counter, Row, Sign};
+use super::{count_exact, decide, gamma, Counter, Row, Sign, UNDERFLOW_GUARD};
 use rug::Integer;
 
 // compare_proximity_filter: each monomial u_k c_k t is rounded by the product u_k c_k (1), the
@@ -9,7 +9,6 @@ use rug::Integer;
 // at most 5 relative roundings, so the error is at most gamma(5) times the same expression in
 // absolute values, whose computed value undercuts the exact one by at most (1 - gamma(5)).
 const PROXIMITY_BOUND: f64 = gamma(5) / (1.0 - gamma(5)) * 1.0001;
-const UNDERFLOW_GUARD: f64 = 9.332636185032189e-302; // 2^-1000, as in `orient`
 
 /// The filter stage of [`compare_proximity`].
 #[inline]
@@ -19,14 +18,7 @@ pub fn compare_proximity_filter(u: &[f64; 3], a: &Row, b: &Row) -> Option<Sign> 
     let value = ua * b[3] - ub * a[3];
     let abs_dot = |r: &Row| (u[0] * r[0]).abs() + (u[1] * r[1]).abs() + (u[2] * r[2]).abs();
     let bound = PROXIMITY_BOUND * (abs_dot(a) * b[3].abs() + abs_dot(b) * a[3].abs());
-    let bound = bound + UNDERFLOW_GUARD;
-    if value > bound {
-        Some(Sign::Positive)
-    } else if value < -bound {
-        Some(Sign::Negative)
-    } else {
-        None
-    }
+    decide(value, bound + UNDERFLOW_GUARD)
 }
 
 /// The exact stage of [`compare_proximity`].
