@@ -4,6 +4,7 @@
 
 mod common;
 
+use approx::assert_relative_eq;
 use common::*;
 use spherical_laguerre::diagram::compare;
 use spherical_laguerre::{Cap, Diagram, Method};
@@ -42,7 +43,7 @@ fn one_cap_owns_the_sphere() {
     each_method("one", &[cap([0.2, -0.4, 0.7], 0.3)], |d| {
         assert_eq!(d.nonempty_count(), 1);
         assert!(d.vertices().is_empty() && d.edges().is_empty());
-        assert!((area(d, 0) - 4.0 * PI).abs() < 1e-12);
+        assert_relative_eq!(area(d, 0), 4.0 * PI, max_relative = 1e-12);
     });
 }
 
@@ -53,8 +54,8 @@ fn two_caps_split_the_sphere_in_halves() {
         assert_eq!(d.nonempty_count(), 2);
         assert_eq!(d.edges().len(), 1);
         assert_eq!(d.edges()[0].vertices, None);
-        assert!((area(d, 0) - 2.0 * PI).abs() < 1e-12);
-        assert!((area(d, 1) - 2.0 * PI).abs() < 1e-12);
+        assert_relative_eq!(area(d, 0), 2.0 * PI, max_relative = 1e-12);
+        assert_relative_eq!(area(d, 1), 2.0 * PI, max_relative = 1e-12);
     });
 }
 
@@ -176,7 +177,7 @@ fn octahedron_has_eight_vertices_of_degree_three() {
     each_method("octahedron", &octahedron(0.1), |d| {
         assert_eq!(degrees(d), vec![3; 8]);
         for i in 0..6 {
-            assert!((area(d, i) - 4.0 * PI / 6.0).abs() < 1e-9);
+            assert_relative_eq!(area(d, i), 4.0 * PI / 6.0, max_relative = 1e-9);
         }
     });
 }
@@ -187,7 +188,7 @@ fn cube_has_six_vertices_of_degree_four() {
         assert_eq!(degrees(d), vec![4; 6]);
         assert_eq!(d.edges().len(), 12);
         for i in 0..8 {
-            assert!((area(d, i) - PI / 2.0).abs() < 1e-9);
+            assert_relative_eq!(area(d, i), PI / 2.0, max_relative = 1e-9);
         }
     });
 }
