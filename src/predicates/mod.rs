@@ -5,7 +5,8 @@
 //! 1. a floating-point *filter* (`*_filter`, returning `Option<Sign>`) whose error bound is
 //!    derived in a comment above its constant; it answers only when the computed value is
 //!    farther from zero than the bound, so its answer is the sign of the exact value;
-//! 2. an *exact* stage (`*_exact`) on the exact dyadic values of the f64 inputs (every finite
+//! 2. an *exact* stage (`*_exact`) on the exact dyadic values of the f64 inputs (for `orient4`
+//!    first in floating-point expansions, see `expansion.rs`; every finite
 //!    f64 is `m * 2^e` with integer `m`, so scaling each column by a power of two turns the
 //!    inputs into integers without changing any sign).
 //!
@@ -18,6 +19,7 @@
 
 mod circles;
 mod exact;
+mod expansion;
 mod orient;
 mod proximity;
 

@@ -12,6 +12,7 @@
 //!    `det [(a,1); (b,1); (c,1); (d,1)] = -det [b - a; c - a; d - a]`.
 
 use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
+use super::expansion::orient4_expansion;
 use super::{count_exact, decide, gamma, Counter, Row, Sign, U, UNDERFLOW_GUARD};
 use rug::Integer;
 
@@ -57,7 +58,16 @@ pub fn orient4_filter(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
 }
 
 /// The exact stage of [`orient4`].
+///
+/// Floating-point expansions decide it without allocation when every entry is zero or of
+/// magnitude in `[2^-120, 2^10]` (always, for caps' rows, unless a centre has a component below
+/// 1e-36); integer arithmetic in rug otherwise.
 pub fn orient4_exact(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
+    orient4_expansion(a, b, c, d).unwrap_or_else(|| orient4_integer(a, b, c, d))
+}
+
+/// `orient4` in rug integers on the column-scaled dyadic values of the entries.
+pub(super) fn orient4_integer(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
     let rows = integer_columns(&dyadic_rows(&[a, b, c, d]));
     Sign::of(det4(&rows).cmp0() as i32)
 }
