@@ -12,7 +12,7 @@
 //!
 //! Before timing an input, one untimed run prints the peak heap growth of the construction
 //! (through a counting allocator, active only during that run) and the exact-stage counts of
-//! the predicates. A construction that panics there is reported and not timed.
+//! the predicates.
 //!
 //! Environment:
 //! - `SLVD_BENCH_MAX` (default `1e6`): the largest size to run, e.g. `SLVD_BENCH_MAX=1e5`;
@@ -27,7 +27,6 @@ use spherical_laguerre::planes::Planes;
 use spherical_laguerre::predicates::exact_counts;
 use spherical_laguerre::{diagram_of_planes, Cap, Method, RadiusUnit};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicIsize, Ordering};
 use std::time::Duration;
@@ -227,16 +226,8 @@ fn construct(c: &mut Criterion) {
             for &method in &methods {
                 let id = format!("construct/{}/{case}/{label}", method.name());
                 let before = exact_counts();
-                let probe = catch_unwind(AssertUnwindSafe(|| {
-                    let input = planes.clone();
-                    peak_heap(|| diagram_of_planes(input, method))
-                }));
-                // A panic leaves the counting switched on.
-                TRACKING.store(false, Ordering::Relaxed);
-                let Ok((diagram, peak)) = probe else {
-                    eprintln!("{id}: skipped, the construction panicked (see the message above)");
-                    continue;
-                };
+                let input = planes.clone();
+                let (diagram, peak) = peak_heap(|| diagram_of_planes(input, method));
                 let counts = exact_counts().since(&before);
                 eprintln!(
                     "{id}: {} non-empty cells of {}; peak heap growth {:.1} MB; \
