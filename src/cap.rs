@@ -138,13 +138,6 @@ pub fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
     Ok([cos_lat * cos_lon, cos_lat * sin_lon, sin_lat])
 }
 
-/// Longitude and latitude (degrees) of a non-zero vector.
-pub fn vector_to_lon_lat(v: [f64; 3]) -> (f64, f64) {
-    let lon = v[1].atan2(v[0]).to_degrees();
-    let lat = v[2].atan2(v[0].hypot(v[1])).to_degrees();
-    (lon, lat)
-}
-
 /// `(sin x, cos x)` for `x` in degrees, reduced exactly to `[-45, 45]` first, so that multiples
 /// of 90 degrees give exact zeros and ones.
 pub fn sin_cos_degrees(x: f64) -> (f64, f64) {

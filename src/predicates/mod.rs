@@ -78,18 +78,6 @@ impl Sign {
             _ => Sign::Negative,
         }
     }
-
-    pub fn is_positive(self) -> bool {
-        self == Sign::Positive
-    }
-
-    pub fn is_negative(self) -> bool {
-        self == Sign::Negative
-    }
-
-    pub fn is_zero(self) -> bool {
-        self == Sign::Zero
-    }
 }
 
 /// How often the exact stage of each predicate family ran on this thread.
