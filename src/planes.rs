@@ -1,4 +1,4 @@
-//! Homogeneous planes of the input caps, their duplicates, and insertion orders.
+//! Homogeneous planes of the input caps, their duplicates, and their spatial order.
 //!
 //! This is the prepared input both construction algorithms start from. Nothing here makes a
 //! geometric decision except [`Planes::new`]'s duplicate grouping, which uses the exact
@@ -108,31 +108,70 @@ impl Planes {
     }
 }
 
-/// A biased randomised insertion order of `indices`: a seeded shuffle cut into rounds of
-/// doubling size, each round sorted along a Hilbert curve on the cube map of the centres.
-/// Early rounds spread over the whole sphere; inside a round, consecutive planes are near each
-/// other, so a walk from the previous insertion is short. The order affects speed only, never
-/// the result.
-pub fn insertion_order(planes: &Planes, indices: &[u32], seed: u64) -> Vec<u32> {
-    // Keys are computed in input order (sequential reads of the rows), then shuffled together
-    // with their indices, so that no step reads the rows in random order.
-    let key = |i: u32| {
-        let row = planes.row(i);
-        cube_hilbert_key([row[0], row[1], row[2]])
-    };
-    let mut keyed: Vec<(u64, u32)> = indices.iter().map(|&i| (key(i), i)).collect();
-    let mut state = seed ^ 0x9e37_79b9_7f4a_7c15;
-    for i in (1..keyed.len()).rev() {
-        let j = (splitmix64(&mut state) % (i as u64 + 1)) as usize;
-        keyed.swap(i, j);
+/// The distinct planes in a spatial order, with an insertion order over it.
+///
+/// Both construction algorithms number their points by position in `generators` (local ids):
+/// planes whose centres are near each other get near local ids, so the rows, the algorithms'
+/// structures and the diagram builder's tables are read with good locality. The order affects
+/// speed only, never the result.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpatialOrder {
+    /// The planes sorted along a Hilbert curve on the cube map of their centres: local id `l`
+    /// is plane `generators[l]`.
+    pub generators: Vec<u32>,
+    /// A biased randomised insertion order of the local ids `0..generators.len()`: a seeded
+    /// shuffle cut into rounds of doubling size, each round sorted along the curve. Early
+    /// rounds spread over the whole sphere; inside a round consecutive planes are near each
+    /// other, so a walk from the previous insertion is short.
+    pub insertion: Vec<u32>,
+}
+
+impl SpatialOrder {
+    /// The spatial order of the planes `indices` (each once), with an insertion order seeded by
+    /// `seed`.
+    pub fn new(planes: &Planes, indices: &[u32], seed: u64) -> SpatialOrder {
+        // Keys are computed in input order (sequential reads of the rows).
+        let mut keyed: Vec<(u64, u32)> = indices
+            .iter()
+            .map(|&i| {
+                let row = planes.row(i);
+                (cube_hilbert_key([row[0], row[1], row[2]]), i)
+            })
+            .collect();
+        keyed.sort_unstable();
+        let generators: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        // Local ids are ranks along the curve, so sorting a round by id sorts it along the
+        // curve.
+        let mut insertion: Vec<u32> = (0..generators.len() as u32).collect();
+        let mut state = seed ^ 0x9e37_79b9_7f4a_7c15;
+        for i in (1..insertion.len()).rev() {
+            let j = (splitmix64(&mut state) % (i as u64 + 1)) as usize;
+            insertion.swap(i, j);
+        }
+        let mut end = insertion.len();
+        while end > 0 {
+            let start = if end <= 64 { 0 } else { end / 2 };
+            insertion[start..end].sort_unstable();
+            end = start;
+        }
+        SpatialOrder {
+            generators,
+            insertion,
+        }
     }
-    let mut end = keyed.len();
-    while end > 0 {
-        let start = if end <= 64 { 0 } else { end / 2 };
-        keyed[start..end].sort_unstable();
-        end = start;
+
+    /// The rows of the local ids, in local order.
+    pub fn rows(&self, planes: &Planes) -> Vec<Row> {
+        self.generators.iter().map(|&g| *planes.row(g)).collect()
     }
-    keyed.into_iter().map(|(_, i)| i).collect()
+
+    /// The insertion order as generators.
+    pub fn insertion_generators(&self) -> Vec<u32> {
+        self.insertion
+            .iter()
+            .map(|&l| self.generators[l as usize])
+            .collect()
+    }
 }
 
 /// Position of a direction along a Hilbert curve on one face of the cube map (40 bits: 3 for
@@ -184,7 +223,7 @@ mod tests {
     }
 
     #[test]
-    fn insertion_order_is_a_seeded_permutation() {
+    fn spatial_order_is_a_seeded_permutation() {
         let caps: Vec<Cap> = (0..1000)
             .map(|i| {
                 let x = i as f64;
@@ -199,11 +238,14 @@ mod tests {
             .collect();
         let planes = Planes::new(&caps);
         let all: Vec<u32> = (0..1000).collect();
-        let order = insertion_order(&planes, &all, 7);
-        assert_eq!(order, insertion_order(&planes, &all, 7));
-        assert_ne!(order, insertion_order(&planes, &all, 8));
-        let mut sorted = order.clone();
+        let order = SpatialOrder::new(&planes, &all, 7);
+        assert_eq!(order, SpatialOrder::new(&planes, &all, 7));
+        assert_ne!(order, SpatialOrder::new(&planes, &all, 8));
+        let mut sorted = order.generators.clone();
         sorted.sort_unstable();
         assert_eq!(sorted, all);
+        let mut inserted = order.insertion.clone();
+        inserted.sort_unstable();
+        assert_eq!(inserted, all);
     }
 }

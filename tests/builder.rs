@@ -34,7 +34,12 @@ fn facet_complex(faces: &[&[u32]]) -> FacetComplex {
             face_of_edge.insert((face[k], face[(k + 1) % face.len()]), f as u32);
         }
     }
-    let mut complex = FacetComplex::new();
+    let points = faces
+        .iter()
+        .flat_map(|f| f.iter())
+        .max()
+        .map_or(0, |&m| m + 1);
+    let mut complex = FacetComplex::new((0..points).collect());
     for face in faces {
         let across: Vec<u32> = (0..face.len())
             .map(|k| face_of_edge[&(face[(k + 1) % face.len()], face[k])])
@@ -152,9 +157,19 @@ fn tetrahedron_gives_four_triangles() {
     let d = built(&caps, DualComplex::Polytope(facet_complex(&TETRAHEDRON)));
     assert_eq!(d.vertices().len(), 4);
     assert_eq!(d.edges().len(), 6);
+    // The builder numbers vertices in its own order; a vertex is named by its cells.
+    let vertex_of_facet = |f: usize| {
+        let mut corners = TETRAHEDRON[f].to_vec();
+        corners.sort_unstable();
+        d.vertex_cells()
+            .iter()
+            .position(|cells| *cells == corners)
+            .unwrap() as u32
+    };
     // Facet 0 (corners 0, 1, 2) has its outward normal towards (1, 1, -1).
     let expected = 1.0 / 3f64.sqrt();
-    for (got, want) in d.vertices()[0].iter().zip([expected, expected, -expected]) {
+    let v0 = vertex_of_facet(0) as usize;
+    for (got, want) in d.vertices()[v0].iter().zip([expected, expected, -expected]) {
         assert!((got - want).abs() < 1e-12);
     }
     for i in 0..4u32 {
@@ -167,16 +182,21 @@ fn tetrahedron_gives_four_triangles() {
         // The vertices of cell i are the facets with corner i.
         let mut vertices = cell.vertices.to_vec();
         vertices.sort_unstable();
-        let facets: Vec<u32> = (0..4)
-            .filter(|&f| TETRAHEDRON[f as usize].contains(&i))
+        let mut facets: Vec<u32> = (0..4)
+            .filter(|&f| TETRAHEDRON[f].contains(&i))
+            .map(vertex_of_facet)
             .collect();
+        facets.sort_unstable();
         assert_eq!(vertices, facets);
     }
     // The edge between cells 0 and 1 joins the facets with corners 0 and 1 (0 and 1),
     // counter-clockwise around cell 0.
     let edge = d.edges()[0];
     assert_eq!(edge.cells, [0, 1]);
-    assert_eq!(edge.vertices, Some([1, 0]));
+    assert_eq!(
+        edge.vertices,
+        Some([vertex_of_facet(1), vertex_of_facet(0)])
+    );
 }
 
 #[test]
@@ -201,8 +221,14 @@ fn cube_gives_six_vertices_of_degree_four() {
     for i in 0..8 {
         assert!((d.cell(i).unwrap().area - PI / 2.0).abs() < 1e-12);
     }
+    // Face +x (corners 4, 5, 6, 7) is vertex +x.
+    let plus_x = d
+        .vertex_cells()
+        .iter()
+        .position(|cells| *cells == [4, 5, 6, 7])
+        .unwrap();
     assert!(
-        (d.vertices()[0][0] - 1.0).abs() < 1e-12,
+        (d.vertices()[plus_x][0] - 1.0).abs() < 1e-12,
         "face +x is vertex +x"
     );
 }

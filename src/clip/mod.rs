@@ -10,8 +10,9 @@
 //! The start is the tetrahedron of four real planes whose dual points are affinely independent
 //! (the polar of their dual tetrahedron), and `v` is the centroid of those dual points. No
 //! artificial bounding plane exists, so none can survive into the output. The remaining planes
-//! are clipped in a biased randomised order along a Hilbert curve ([`insertion_order`]), each
-//! search starting at a vertex of the previous new face, so the walks stay short.
+//! are clipped in a biased randomised order along a Hilbert curve ([`SpatialOrder`], whose
+//! local ids number the planes here), each search starting at a vertex of the previous new
+//! face, so the walks stay short.
 //!
 //! Lower-dimensional dual sets are handled by [`flat`]: a single plane, a segment (a slab), and
 //! a polygon (a prism over a polygon, clipped in two dimensions).
@@ -27,7 +28,7 @@ mod polytope;
 mod tests;
 
 use crate::diagram::DualComplex;
-use crate::planes::{insertion_order, Planes};
+use crate::planes::{Planes, SpatialOrder};
 use crate::predicates::{orient3_minors_vanish, orient4, InteriorReference, Row, Sign};
 use clipping::{Clip, Scratch};
 use polytope::Polytope;
@@ -37,15 +38,24 @@ const ORDER_SEED: u64 = 0x5ca1_ab1e_c11f_0001;
 
 /// The face structure of conv(G*) of the distinct planes of `planes`, found by clipping.
 pub fn dual_complex(planes: &Planes) -> DualComplex {
-    let order = insertion_order(planes, &planes.distinct(), ORDER_SEED);
-    let rows = planes.rows();
-    match initial_simplex(rows, &order) {
-        Simplex::Point(generator) => DualComplex::Point { generator },
-        Simplex::Segment => flat::segment(rows, &order),
-        Simplex::Triangle(triangle) => flat::polygon(rows, &order, triangle),
-        Simplex::Tetrahedron(tetrahedron) => {
-            DualComplex::Polytope(clip_all(rows, &order, tetrahedron).to_facet_complex())
-        }
+    let order = SpatialOrder::new(planes, &planes.distinct(), ORDER_SEED);
+    // Planes are numbered by local id from here on; the flat cases, rare and small in work,
+    // run on generators.
+    let rows = order.rows(planes);
+    let generator = |l: u32| order.generators[l as usize];
+    match initial_simplex(&rows, &order.insertion) {
+        Simplex::Point(l) => DualComplex::Point {
+            generator: generator(l),
+        },
+        Simplex::Segment => flat::segment(planes.rows(), &order.insertion_generators()),
+        Simplex::Triangle(triangle) => flat::polygon(
+            planes.rows(),
+            &order.insertion_generators(),
+            triangle.map(generator),
+        ),
+        Simplex::Tetrahedron(tetrahedron) => DualComplex::Polytope(
+            clip_all(&rows, &order.insertion, tetrahedron).to_facet_complex(order.generators),
+        ),
     }
 }
 

@@ -148,15 +148,15 @@ impl Polytope {
 
     /// The vertices as facets of the dual hull, renumbered compactly in slot order: facet
     /// corners are the vertex's planes (same ccw order), `across[j]` the vertex at the other
-    /// end of the edge on planes `j` and `j + 1`.
-    pub(super) fn to_facet_complex(&self) -> FacetComplex {
+    /// end of the edge on planes `j` and `j + 1`. Plane `p` is generator `generators[p]`.
+    pub(super) fn to_facet_complex(&self, generators: Vec<u32>) -> FacetComplex {
         let mut index = vec![FREE; self.first.len()];
         let mut count = 0u32;
         for v in self.alive() {
             index[v as usize] = count;
             count += 1;
         }
-        let mut complex = FacetComplex::new();
+        let mut complex = FacetComplex::new(generators);
         complex.offsets.reserve(count as usize);
         let half_edges = self.start.len() - 2 * self.free_pairs.len();
         complex.corners.reserve(half_edges);

@@ -235,8 +235,9 @@ fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
 fn ascent_decisions_match_floating_point() {
     let caps = random_caps(31, 300, 1.2);
     let planes = Planes::new(&caps);
-    let order = insertion_order(&planes, &planes.distinct(), 5);
-    let rows = planes.rows();
+    let order = SpatialOrder::new(&planes, &planes.distinct(), 5);
+    let rows = &order.rows(&planes);
+    let order = order.insertion;
     let Simplex::Tetrahedron(simplex) = initial_simplex(rows, &order) else {
         panic!("random caps are not flat");
     };
@@ -360,12 +361,17 @@ fn check_complex(planes: &Planes, complex: &DualComplex) {
 
 fn check_facets(rows: &[Row], distinct: &[u32], facets: &FacetComplex) {
     let r = |i: u32| &rows[i as usize];
+    let generator_corners: Vec<u32> = facets
+        .corners
+        .iter()
+        .map(|&l| facets.generators[l as usize])
+        .collect();
     let count = facets.facet_count();
     let range = |f: usize| facets.offsets[f] as usize..facets.offsets[f + 1] as usize;
     let mut edges = 0;
     let mut corners_used = BTreeSet::new();
     for f in 0..count {
-        let corners = &facets.corners[range(f)];
+        let corners = &generator_corners[range(f)];
         let m = corners.len();
         assert!(m >= 3);
         edges += m;
@@ -378,7 +384,7 @@ fn check_facets(rows: &[Row], distinct: &[u32], facets: &FacetComplex) {
             );
             // The facet across edge a -> b has the edge b -> a.
             let g = facets.across[range(f).start + k] as usize;
-            let other = &facets.corners[range(g)];
+            let other = &generator_corners[range(g)];
             let j = other
                 .iter()
                 .position(|&x| x == b)

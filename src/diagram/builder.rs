@@ -10,6 +10,9 @@ use crate::planes::Planes;
 use crate::predicates::{plane_normal, Row};
 use std::f64::consts::PI;
 
+/// Marks an unset entry of a per-point or per-facet table.
+const UNSET: u32 = u32::MAX;
+
 /// The face structure of the convex hull of the distinct dual points, as an algorithm found it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum DualComplex {
@@ -27,21 +30,27 @@ pub enum DualComplex {
     Polytope(FacetComplex),
 }
 
-/// The facets of a full-dimensional hull. Facet `f` has corners
-/// `corners[offsets[f]..offsets[f + 1]]` (at least three, no three on a line, all coplanar),
-/// counter-clockwise seen from outside; `across[k]` is the facet on the other side of the hull
-/// edge from `corners[k]` to the next corner of the same facet (cyclically).
+/// The facets of a full-dimensional hull, over local point ids. Local id `l` is generator
+/// `generators[l]`; the builder reads its tables in local order, so ids of points that are near
+/// each other on the sphere should be near each other (both algorithms use
+/// [`SpatialOrder`](crate::planes::SpatialOrder)). Facet `f` has corners
+/// `corners[offsets[f]..offsets[f + 1]]` (local ids; at least three, no three on a line, all
+/// coplanar), counter-clockwise seen from outside; `across[k]` is the facet on the other side of
+/// the hull edge from `corners[k]` to the next corner of the same facet (cyclically).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct FacetComplex {
+    pub generators: Vec<u32>,
     pub offsets: Vec<u32>,
     pub corners: Vec<u32>,
     pub across: Vec<u32>,
 }
 
 impl FacetComplex {
-    /// An empty complex, ready for [`FacetComplex::push_facet`].
-    pub fn new() -> FacetComplex {
+    /// A complex with no facets yet over the local ids of `generators`, ready for
+    /// [`FacetComplex::push_facet`].
+    pub fn new(generators: Vec<u32>) -> FacetComplex {
         FacetComplex {
+            generators,
             offsets: vec![0],
             corners: Vec::new(),
             across: Vec::new(),
@@ -55,6 +64,14 @@ impl FacetComplex {
         self.across.extend_from_slice(across);
         self.offsets.push(self.corners.len() as u32);
         (self.offsets.len() - 2) as u32
+    }
+
+    /// The corners of facet `f` as generators.
+    pub fn facet_generators(&self, f: usize) -> Vec<u32> {
+        self.corners[self.range(f as u32)]
+            .iter()
+            .map(|&l| self.generators[l as usize])
+            .collect()
     }
 
     pub fn facet_count(&self) -> usize {
@@ -196,40 +213,53 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
 
 /// Full-dimensional conv(G*): facets are vertices, hull edges are Voronoi edges.
 ///
-/// Cells are stored by generator but walked in facet order (each from the first facet that has
-/// it as a corner): neighbouring facets are near each other in memory, generator numbers are
-/// not, and at 10^6 caps the walk is bound by memory access.
+/// Cells are stored by generator but walked in local order, and vertices are numbered in the
+/// order the walk first meets them: at 10^6 caps the builder is bound by memory access, and
+/// local ids (unlike generators) put neighbouring cells, their vertices and their rows near
+/// each other in memory. The only scattered accesses left are one contiguous write per cell
+/// into the generator-indexed tables.
 fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
-    let facet_count = facets.facet_count();
-    diagram.vertices = (0..facet_count as u32)
-        .map(|f| facet_normal(diagram, facets, f))
-        .collect();
+    let generators = &facets.generators;
+    let rows: Vec<Row> = generators.iter().map(|&g| *diagram.plane(g)).collect();
 
-    // A generator's cell has one vertex per facet it is a corner of.
-    let n = diagram.len();
-    let mut degree = vec![0u32; n];
-    for &g in &facets.corners {
-        degree[g as usize] += 1;
+    // A cell has one vertex per facet it is a corner of; its walk starts at its first slot.
+    let local_count = generators.len();
+    let mut degree = vec![0u32; local_count];
+    let mut first_slot = vec![UNSET; local_count];
+    for (slot, &l) in facets.corners.iter().enumerate() {
+        degree[l as usize] += 1;
+        if first_slot[l as usize] == UNSET {
+            first_slot[l as usize] = slot as u32;
+        }
     }
+    let n = diagram.len();
+    let mut generator_degree = vec![0u32; n];
+    for (l, &g) in generators.iter().enumerate() {
+        generator_degree[g as usize] = degree[l];
+    }
+    drop(degree);
     diagram.cell_offsets = Vec::with_capacity(n + 1);
     diagram.cell_offsets.push(0);
     let mut total = 0u32;
-    for (i, &d) in degree.iter().enumerate() {
+    for (i, &d) in generator_degree.iter().enumerate() {
         total += d;
         diagram.cell_offsets.push(total);
         diagram.nonempty[i] = d > 0;
     }
+    drop(generator_degree);
     diagram.cell_vertices = vec![0; total as usize];
     diagram.cell_neighbors = vec![0; total as usize];
 
     // Each corner beside the facet across its outgoing edge, so that a walk step reads one
-    // place; when every facet is a triangle (the usual case) the facet ranges need no lookup.
+    // place, and each slot's facet (when every facet is a triangle, the usual case, both are
+    // arithmetic).
     let slots: Vec<[u32; 2]> = facets
         .corners
         .iter()
         .zip(&facets.across)
         .map(|(&corner, &across)| [corner, across])
         .collect();
+    let facet_count = facets.facet_count();
     let all_triangles = facets.corners.len() == 3 * facet_count;
     let range = |f: u32| {
         if all_triangles {
@@ -238,42 +268,68 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
             facets.range(f)
         }
     };
-    let mut walked = vec![false; n];
-    for start_facet in 0..facet_count as u32 {
-        for start_slot in range(start_facet) {
-            let i = slots[start_slot][0];
-            if std::mem::replace(&mut walked[i as usize], true) {
-                continue;
-            }
-            let cell = diagram.cell_offsets[i as usize] as usize
-                ..diagram.cell_offsets[i as usize + 1] as usize;
-            let (mut f, mut slot) = (start_facet, start_slot);
-            for position in cell.clone() {
-                let facet = range(f);
-                // The corner before i in facet f: the hull edge (previous -> i) leads to the
-                // next facet counter-clockwise around i, across the Voronoi edge between the
-                // cells of i and of that corner.
-                let before = if slot == facet.start {
-                    facet.end - 1
-                } else {
-                    slot - 1
-                };
-                let [neighbor, next] = slots[before];
-                diagram.cell_vertices[position] = f;
-                diagram.cell_neighbors[position] = neighbor;
-                f = next;
-                slot = range(f)
-                    .find(|&s| slots[s][0] == i)
-                    .expect("bug: facet across an edge does not contain the edge's corner");
-            }
-            debug_assert_eq!(
-                (f, slot),
-                (start_facet, start_slot),
-                "bug: cell walk did not close"
-            );
-            // Rounding can push the area of a sliver below zero; the true area is positive.
-            diagram.cell_area[i as usize] = polygon_area(diagram, i, cell).max(0.0);
+    let facet_of_slot: Vec<u32> = if all_triangles {
+        Vec::new()
+    } else {
+        (0..facet_count as u32)
+            .flat_map(|f| range(f).map(move |_| f))
+            .collect()
+    };
+    let facet_of = |slot: usize| {
+        if all_triangles {
+            (slot / 3) as u32
+        } else {
+            facet_of_slot[slot]
         }
+    };
+
+    // Vertex number of every facet, given when the walk first meets it.
+    let mut vertex_of = vec![UNSET; facet_count];
+    diagram.vertices = Vec::with_capacity(facet_count);
+    for (l, &start_slot) in first_slot.iter().enumerate() {
+        if start_slot == UNSET {
+            continue;
+        }
+        let (l, start_slot) = (l as u32, start_slot as usize);
+        let i = generators[l as usize];
+        let cell = diagram.cell_offsets[i as usize] as usize
+            ..diagram.cell_offsets[i as usize + 1] as usize;
+        let start_facet = facet_of(start_slot);
+        let (mut f, mut slot) = (start_facet, start_slot);
+        for position in cell.clone() {
+            let facet = range(f);
+            if vertex_of[f as usize] == UNSET {
+                vertex_of[f as usize] = diagram.vertices.len() as u32;
+                let corner = |k: usize| &rows[slots[facet.start + k][0] as usize];
+                let m = facet.len();
+                diagram.vertices.push(
+                    plane_normal(corner(0), corner(m / 3), corner((2 * m) / 3))
+                        .expect("bug: a facet's corners are collinear"),
+                );
+            }
+            // The corner before l in facet f: the hull edge (previous -> l) leads to the next
+            // facet counter-clockwise around l, across the Voronoi edge between the cells of l
+            // and of that corner.
+            let before = if slot == facet.start {
+                facet.end - 1
+            } else {
+                slot - 1
+            };
+            let [neighbor, next] = slots[before];
+            diagram.cell_vertices[position] = vertex_of[f as usize];
+            diagram.cell_neighbors[position] = generators[neighbor as usize];
+            f = next;
+            slot = range(f)
+                .find(|&s| slots[s][0] == l)
+                .expect("bug: facet across an edge does not contain the edge's corner");
+        }
+        debug_assert_eq!(
+            (f, slot),
+            (start_facet, start_slot),
+            "bug: cell walk did not close"
+        );
+        // Rounding can push the area of a sliver below zero; the true area is positive.
+        diagram.cell_area[i as usize] = polygon_area(diagram, i, cell).max(0.0);
     }
     diagram.neighbor_offsets = diagram.cell_offsets.clone();
 
@@ -339,13 +395,4 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
         before = after;
     }
     2.0 * PI - turning
-}
-
-/// The outward unit normal of facet `f`, from three corners spread around it.
-fn facet_normal(diagram: &Diagram, facets: &FacetComplex, f: u32) -> [f64; 3] {
-    let range = facets.range(f);
-    let m = range.len();
-    let corner = |k: usize| diagram.plane(facets.corners[range.start + k]);
-    plane_normal(corner(0), corner(m / 3), corner((2 * m) / 3))
-        .expect("bug: a facet's corners are collinear")
 }

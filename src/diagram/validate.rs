@@ -575,7 +575,7 @@ mod tests {
         .into_iter()
         .map(|c| Cap::from_vector(c, 0.1, RadiusUnit::Radians).unwrap())
         .collect();
-        let mut facets = FacetComplex::new();
+        let mut facets = FacetComplex::new((0..4).collect());
         facets.push_facet(&[0, 1, 2], &[1, 3, 2]);
         facets.push_facet(&[0, 3, 1], &[2, 3, 0]);
         facets.push_facet(&[0, 2, 3], &[0, 3, 1]);

@@ -4,7 +4,8 @@
 //! The hull is found from the homogeneous rows `h_i` with exact predicates only:
 //!
 //! 1. the distinct planes are put in a spatially coherent random order
-//!    ([`insertion_order`]);
+//!    ([`SpatialOrder`]): points are numbered along a Hilbert curve and inserted in biased
+//!    randomised rounds;
 //! 2. an initial simplex is searched exactly: two points, a third not on their line, a fourth
 //!    not on their plane. When there is no third point the hull is a segment, when there is no
 //!    fourth it is a flat polygon ([`flat`]);
@@ -22,7 +23,7 @@ mod triangulation;
 mod tests;
 
 use crate::diagram::DualComplex;
-use crate::planes::{insertion_order, Planes};
+use crate::planes::{Planes, SpatialOrder};
 use crate::predicates::{orient3_minors_vanish, orient4, Sign};
 
 /// Seed of the insertion order. The order changes only the running time, never the result.
@@ -38,25 +39,35 @@ pub fn dual_complex(planes: &Planes) -> DualComplex {
             generator: distinct[0],
         };
     }
-    let order = insertion_order(planes, &distinct, ORDER_SEED);
-    let row = |i: u32| planes.row(i);
-    let (a, b) = (order[0], order[1]);
-    let Some(c) = order[2..]
+    let order = SpatialOrder::new(planes, &distinct, ORDER_SEED);
+    let rows = order.rows(planes);
+    let row = |l: u32| &rows[l as usize];
+    let insertion = &order.insertion;
+    let (a, b) = (insertion[0], insertion[1]);
+    let Some(c) = insertion[2..]
         .iter()
         .copied()
         .find(|&c| !orient3_minors_vanish(row(a), row(b), row(c)))
     else {
         return DualComplex::Segment {
-            ends: flat::segment_ends(planes, &order),
+            ends: flat::segment_ends(planes, &order.insertion_generators()),
         };
     };
-    let Some(d) = order[2..]
+    let Some(d) = insertion[2..]
         .iter()
         .copied()
         .find(|&d| orient4(row(a), row(b), row(c), row(d)) != Sign::Zero)
     else {
-        let (corners, axis) = flat::polygon(planes, &order, [a, b, c]);
+        let generator = |l: u32| order.generators[l as usize];
+        let triangle = [generator(a), generator(b), generator(c)];
+        let (corners, axis) = flat::polygon(planes, &order.insertion_generators(), triangle);
         return DualComplex::Polygon { corners, axis };
     };
-    DualComplex::Polytope(triangulation::hull(planes, &order, [a, b, c, d]))
+    let simplex = [a, b, c, d];
+    DualComplex::Polytope(triangulation::hull(
+        rows,
+        order.generators,
+        &order.insertion,
+        simplex,
+    ))
 }

@@ -50,10 +50,15 @@ fn facet(complex: &FacetComplex, f: usize) -> std::ops::Range<usize> {
 /// The exact hull oracle for a full-dimensional complex (O(facets x points)).
 fn check_polytope(planes: &Planes, complex: &FacetComplex) {
     let row = |i: u32| planes.row(i);
+    let generator_corners: Vec<u32> = complex
+        .corners
+        .iter()
+        .map(|&l| complex.generators[l as usize])
+        .collect();
     let distinct = planes.distinct();
     for f in 0..complex.facet_count() {
         let range = facet(complex, f);
-        let corners = &complex.corners[range.clone()];
+        let corners = &generator_corners[range.clone()];
         let m = corners.len();
         assert!(m >= 3, "facet {f} has {m} corners");
         let (a, b, c) = (row(corners[0]), row(corners[1]), row(corners[2]));
@@ -75,7 +80,7 @@ fn check_polytope(planes: &Planes, complex: &FacetComplex) {
             let (x, y) = (corners[k], corners[(k + 1) % m]);
             let g = complex.across[range.start + k] as usize;
             assert_ne!(g, f, "facet {f} is its own neighbour");
-            let other = &complex.corners[facet(complex, g)];
+            let other = &generator_corners[facet(complex, g)];
             let n = other.len();
             let twin = (0..n).find(|&j| other[j] == y && other[(j + 1) % n] == x);
             let twin = twin.unwrap_or_else(|| panic!("edge {x}->{y} of facet {f} has no twin"));
@@ -525,7 +530,11 @@ fn full_scan_fallback_agrees_with_the_walk() {
     let caps = random_caps(19, 1500, 0.0..0.4);
     let planes = Planes::new(&caps);
     let vertices = |complex: &FacetComplex| {
-        let mut v = complex.corners.clone();
+        let mut v: Vec<u32> = complex
+            .corners
+            .iter()
+            .map(|&l| complex.generators[l as usize])
+            .collect();
         v.sort_unstable();
         v.dedup();
         v
@@ -533,20 +542,27 @@ fn full_scan_fallback_agrees_with_the_walk() {
     let DualComplex::Polytope(walked) = dual_complex(&planes) else {
         panic!("random caps are full-dimensional");
     };
-    let order = crate::planes::insertion_order(&planes, &planes.distinct(), 5);
-    let simplex = [0, 1, 2, 3].map(|k| order[k]);
+    let order = crate::planes::SpatialOrder::new(&planes, &planes.distinct(), 5);
+    let rows = order.rows(&planes);
+    let simplex = [0, 1, 2, 3].map(|k| order.insertion[k]);
+    let row = |l: u32| &rows[l as usize];
     assert_ne!(
         orient4(
-            planes.row(simplex[0]),
-            planes.row(simplex[1]),
-            planes.row(simplex[2]),
-            planes.row(simplex[3])
+            row(simplex[0]),
+            row(simplex[1]),
+            row(simplex[2]),
+            row(simplex[3])
         ),
         Sign::Zero
     );
     for limit in [0, 1] {
-        let scanned =
-            super::triangulation::hull_with_walk_limit(&planes, &order, simplex, Some(limit));
+        let scanned = super::triangulation::hull_with_walk_limit(
+            rows.clone(),
+            order.generators.clone(),
+            &order.insertion,
+            simplex,
+            Some(limit),
+        );
         check_polytope(&planes, &scanned);
         assert_eq!(scanned.facet_count(), walked.facet_count());
         assert_eq!(vertices(&scanned), vertices(&walked));

@@ -14,7 +14,7 @@
 //!   end.
 
 use crate::diagram::FacetComplex;
-use crate::planes::{splitmix64, Planes};
+use crate::planes::splitmix64;
 use crate::predicates::{orient4, InteriorReference, Orient4Cache, Row, Sign};
 
 /// Corner value of a deleted triangle slot.
@@ -60,43 +60,47 @@ struct Triangulation {
     created: Vec<u32>,
 }
 
-/// The hull of the points `order` (distinct planes, in insertion order), given four of them,
-/// `simplex`, whose dual points are affinely independent. Returns its merged polygon facets in
-/// generator ids.
-pub(super) fn hull(planes: &Planes, order: &[u32], simplex: [u32; 4]) -> FacetComplex {
-    hull_with_walk_limit(planes, order, simplex, None)
+/// The hull of the points with local ids `0..rows.len()` (distinct planes, `rows[l]` the row of
+/// local id `l`, generator `generators[l]`), inserted in the order `insertion`, given four of
+/// them, `simplex`, whose dual points are affinely independent. Returns its merged polygon
+/// facets over the same local ids.
+pub(super) fn hull(
+    rows: Vec<Row>,
+    generators: Vec<u32>,
+    insertion: &[u32],
+    simplex: [u32; 4],
+) -> FacetComplex {
+    hull_with_walk_limit(rows, generators, insertion, simplex, None)
 }
 
 /// [`hull`] with the walk's step cap set to `walk_limit` steps (default: `64 + 4 sqrt(t)` for
 /// `t` triangle slots) before the exact full scan takes over. The result does not depend on it.
 pub(super) fn hull_with_walk_limit(
-    planes: &Planes,
-    order: &[u32],
+    rows: Vec<Row>,
+    generators: Vec<u32>,
+    insertion: &[u32],
     simplex: [u32; 4],
     walk_limit: Option<usize>,
 ) -> FacetComplex {
-    // Local ids: the simplex first, then everything else in insertion order.
-    let mut ids: Vec<u32> = Vec::with_capacity(order.len());
-    ids.extend_from_slice(&simplex);
-    ids.extend(order.iter().copied().filter(|i| !simplex.contains(i)));
-    let rows: Vec<Row> = ids.iter().map(|&i| *planes.row(i)).collect();
-    let mut triangulation = Triangulation::new(rows);
+    let mut triangulation = Triangulation::new(rows, simplex);
     triangulation.walk_limit = walk_limit;
-    for p in 4..ids.len() as u32 {
-        triangulation.insert(p);
+    for &p in insertion {
+        if !simplex.contains(&p) {
+            triangulation.insert(p);
+        }
     }
-    triangulation.facets(&ids)
+    triangulation.facets(generators)
 }
 
 impl Triangulation {
-    /// The tetrahedron on local points 0..4, oriented counter-clockwise from outside.
-    fn new(rows: Vec<Row>) -> Triangulation {
+    /// The tetrahedron on the local points `simplex`, oriented counter-clockwise from outside.
+    fn new(rows: Vec<Row>, simplex: [u32; 4]) -> Triangulation {
         let n = rows.len();
         assert!(
             n < (1 << 30),
             "bug: too many points for 32-bit triangle marks"
         );
-        let reference = InteriorReference::new([rows[0], rows[1], rows[2], rows[3]]);
+        let reference = InteriorReference::new(simplex.map(|l| rows[l as usize]));
         let capacity = 2 * n;
         let mut t = Triangulation {
             rows,
@@ -116,9 +120,10 @@ impl Triangulation {
         // With orient4(a, b, c, d) Positive, d is beneath (a, b, c) and the faces below are
         // counter-clockwise from outside (each is an even permutation away from a, b, c, d
         // with its opposite corner last).
-        let (a, b, c, d) = match orient4(&t.rows[0], &t.rows[1], &t.rows[2], &t.rows[3]) {
-            Sign::Positive => (0, 1, 2, 3),
-            Sign::Negative => (0, 2, 1, 3),
+        let [s0, s1, s2, s3] = simplex;
+        let (a, b, c, d) = match orient4(t.row(s0), t.row(s1), t.row(s2), t.row(s3)) {
+            Sign::Positive => (s0, s1, s2, s3),
+            Sign::Negative => (s0, s2, s1, s3),
             Sign::Zero => panic!("bug: initial simplex is flat"),
         };
         let faces = [[a, b, c], [a, c, d], [a, d, b], [b, d, c]];
@@ -298,9 +303,9 @@ impl Triangulation {
             .find(|&t| self.side(t, p) == Sign::Negative)
     }
 
-    /// Merge coplanar neighbours into polygon facets, drop corners that are not hull vertices,
-    /// and translate local ids to generators `ids`.
-    fn facets(mut self, ids: &[u32]) -> FacetComplex {
+    /// Merge coplanar neighbours into polygon facets and drop corners that are not hull
+    /// vertices; local id `l` is generator `generators[l]`.
+    fn facets(mut self, generators: Vec<u32>) -> FacetComplex {
         let slots = self.triangles.len();
         let live = |t: usize| self.triangles[t].corners[0] != DEAD;
         // Union-find over triangles joined by coplanar neighbours; every edge is tested once,
@@ -346,7 +351,7 @@ impl Triangulation {
         }
         drop(parent);
 
-        let mut complex = FacetComplex::new();
+        let mut complex = FacetComplex::new(generators);
         complex.offsets.reserve(first_triangle.len());
         complex.corners.reserve(3 * first_triangle.len());
         complex.across.reserve(3 * first_triangle.len());
@@ -357,7 +362,7 @@ impl Triangulation {
             let triangle = &self.triangles[first as usize];
             let across = triangle.neighbors.map(|u| facet_of[u as usize]);
             if !across.contains(&facet) {
-                complex.push_facet(&triangle.corners.map(|x| ids[x as usize]), &across);
+                complex.push_facet(&triangle.corners, &across);
                 continue;
             }
             // The insertion marks are free now: MEMBER marks triangles already collected.
@@ -384,7 +389,7 @@ impl Triangulation {
                 let before = boundary[(k + m - 1) % m].1;
                 let (corner, across) = boundary[k];
                 if before != across {
-                    complex.corners.push(ids[corner as usize]);
+                    complex.corners.push(corner);
                     complex.across.push(across);
                 }
             }
