@@ -3,24 +3,82 @@
 //! decides a result.
 
 /// Position of cell `(x, y)` along the Hilbert curve over a `2^bits x 2^bits` grid.
-pub(crate) fn index(mut x: u32, mut y: u32, bits: u32) -> u64 {
-    let side = 1u32 << bits;
+///
+/// Table lookups, three levels at a time: the state is how the sub-square being entered is
+/// turned relative to the grid (bit 0: axes swapped, bit 1: both axes mirrored).
+pub(crate) fn index(x: u32, y: u32, bits: u32) -> u64 {
     let mut key = 0u64;
-    let mut s = side / 2;
-    while s > 0 {
-        let rx = u32::from(x & s != 0);
-        let ry = u32::from(y & s != 0);
-        key += u64::from(s) * u64::from(s) * u64::from((3 * rx) ^ ry);
-        if ry == 0 {
-            if rx == 1 {
-                x = side - 1 - x;
-                y = side - 1 - y;
-            }
-            std::mem::swap(&mut x, &mut y);
-        }
-        s /= 2;
+    let mut state = 0usize;
+    let mut level = bits;
+    while level % 3 != 0 {
+        level -= 1;
+        let quadrant = (((x >> level) & 1) << 1 | ((y >> level) & 1)) as usize;
+        let step = STEPS[state << 2 | quadrant];
+        key = key << 2 | u64::from(step >> 2);
+        state = usize::from(step & 3);
+    }
+    while level > 0 {
+        level -= 3;
+        let (bx, by) = ((x >> level) & 7, (y >> level) & 7);
+        let step = STEPS_BY_THREE[state << 6 | (bx << 3 | by) as usize];
+        key = key << 6 | u64::from(step >> 2);
+        state = usize::from(step & 3);
     }
     key
+}
+
+/// `STEPS[state << 2 | (x bit) << 1 | (y bit)]` holds `digit << 2 | next state`: the position
+/// of that quadrant along the curve inside a sub-square turned as `state` says, and how the
+/// quadrant itself is turned.
+const STEPS: [u8; 16] = steps();
+
+/// [`STEPS`] for three levels: `STEPS_BY_THREE[state << 6 | (3 x bits) << 3 | (3 y bits)]`
+/// holds the three digits (6 bits) `<< 2 | next state`.
+const STEPS_BY_THREE: [u8; 256] = steps_by_three();
+
+const fn steps() -> [u8; 16] {
+    let mut table = [0u8; 16];
+    let mut entry = 0;
+    while entry < 16 {
+        let (swapped, mirrored) = (entry >> 2 & 1, entry >> 3 & 1);
+        let (mut rx, mut ry) = (entry >> 1 & 1, entry & 1);
+        if swapped == 1 {
+            (rx, ry) = (ry, rx);
+        }
+        if mirrored == 1 {
+            (rx, ry) = (1 - rx, 1 - ry);
+        }
+        let digit = (3 * rx) ^ ry;
+        let (mut next_swapped, mut next_mirrored) = (swapped, mirrored);
+        if ry == 0 {
+            if rx == 1 {
+                next_mirrored ^= 1;
+            }
+            next_swapped ^= 1;
+        }
+        table[entry] = (digit << 2 | next_mirrored << 1 | next_swapped) as u8;
+        entry += 1;
+    }
+    table
+}
+
+const fn steps_by_three() -> [u8; 256] {
+    let mut table = [0u8; 256];
+    let mut entry = 0;
+    while entry < 256 {
+        let (mut state, bx, by) = (entry >> 6, entry >> 3 & 7, entry & 7);
+        let mut digits = 0;
+        let mut level = 3;
+        while level > 0 {
+            level -= 1;
+            let step = STEPS[state << 2 | (bx >> level & 1) << 1 | (by >> level & 1)];
+            digits = digits << 2 | (step >> 2) as usize;
+            state = (step & 3) as usize;
+        }
+        table[entry] = (digits << 2 | state) as u8;
+        entry += 1;
+    }
+    table
 }
 
 /// The cell at position `key` along the curve of [`index`] (its inverse).
@@ -62,6 +120,48 @@ mod tests {
             for y in 0..16 {
                 assert_eq!(cell(index(x, y, 4), 4), (x, y));
             }
+        }
+    }
+
+    /// The curve by its textbook recursion, turning the coordinates level by level.
+    fn index_by_turning(mut x: u32, mut y: u32, bits: u32) -> u64 {
+        let side = 1u32 << bits;
+        let mut key = 0u64;
+        let mut s = side / 2;
+        while s > 0 {
+            let rx = u32::from(x & s != 0);
+            let ry = u32::from(y & s != 0);
+            key += u64::from(s) * u64::from(s) * u64::from((3 * rx) ^ ry);
+            if ry == 0 {
+                if rx == 1 {
+                    x = side - 1 - x;
+                    y = side - 1 - y;
+                }
+                std::mem::swap(&mut x, &mut y);
+            }
+            s /= 2;
+        }
+        key
+    }
+
+    #[test]
+    fn table_index_matches_the_recursion() {
+        for bits in 1..8 {
+            for x in 0..1 << bits {
+                for y in 0..1 << bits {
+                    assert_eq!(
+                        index(x, y, bits),
+                        index_by_turning(x, y, bits),
+                        "({x}, {y})"
+                    );
+                }
+            }
+        }
+        let mut state = 1u64;
+        for _ in 0..10_000 {
+            let v = crate::planes::splitmix64(&mut state);
+            let (x, y) = ((v as u32) >> 14, ((v >> 32) as u32) >> 14);
+            assert_eq!(index(x, y, 18), index_by_turning(x, y, 18));
         }
     }
 

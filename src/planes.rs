@@ -119,10 +119,10 @@ pub struct SpatialOrder {
     /// The planes sorted along a Hilbert curve on the cube map of their centres: local id `l`
     /// is plane `generators[l]`.
     pub generators: Vec<u32>,
-    /// A biased randomised insertion order of the local ids `0..generators.len()`: a seeded
-    /// shuffle cut into rounds of doubling size, each round sorted along the curve. Early
-    /// rounds spread over the whole sphere; inside a round consecutive planes are near each
-    /// other, so a walk from the previous insertion is short.
+    /// A biased randomised insertion order of the local ids `0..generators.len()`: seeded
+    /// random rounds of doubling size, each in curve order. Early rounds spread over the whole
+    /// sphere; inside a round consecutive planes are near each other, so a walk from the
+    /// previous insertion is short.
     pub insertion: Vec<u32>,
 }
 
@@ -130,7 +130,8 @@ impl SpatialOrder {
     /// The spatial order of the planes `indices` (each once), with an insertion order seeded by
     /// `seed`.
     pub fn new(planes: &Planes, indices: &[u32], seed: u64) -> SpatialOrder {
-        // Keys are computed in input order (sequential reads of the rows).
+        // Keys are computed in input order (sequential reads of the rows); the radix sort is
+        // stable, so equal keys keep input order.
         let mut keyed: Vec<(u64, u32)> = indices
             .iter()
             .map(|&i| {
@@ -138,22 +139,9 @@ impl SpatialOrder {
                 (cube_hilbert_key([row[0], row[1], row[2]]), i)
             })
             .collect();
-        keyed.sort_unstable();
+        radsort::sort_by_key(&mut keyed, |&(key, _)| key);
         let generators: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
-        // Local ids are ranks along the curve, so sorting a round by id sorts it along the
-        // curve.
-        let mut insertion: Vec<u32> = (0..generators.len() as u32).collect();
-        let mut state = seed ^ 0x9e37_79b9_7f4a_7c15;
-        for i in (1..insertion.len()).rev() {
-            let j = (splitmix64(&mut state) % (i as u64 + 1)) as usize;
-            insertion.swap(i, j);
-        }
-        let mut end = insertion.len();
-        while end > 0 {
-            let start = if end <= 64 { 0 } else { end / 2 };
-            insertion[start..end].sort_unstable();
-            end = start;
-        }
+        let insertion = biased_rounds(generators.len(), seed);
         SpatialOrder {
             generators,
             insertion,
@@ -172,6 +160,38 @@ impl SpatialOrder {
             .map(|&l| self.generators[l as usize])
             .collect()
     }
+}
+
+/// The ids `0..len` in biased randomised rounds: each id joins round `k` from the end with
+/// probability `2^-(k+1)` (the last round holds about half of them) and the first round takes
+/// the rest (64 to 128 ids on average); rounds run first to last, each in increasing id. A
+/// counting sort, O(len).
+fn biased_rounds(len: usize, seed: u64) -> Vec<u32> {
+    let mut rounds = 1;
+    while (len >> rounds) > 64 {
+        rounds += 1;
+    }
+    let mut state = seed ^ 0x9e37_79b9_7f4a_7c15;
+    // Round of each id, counted from the first (0) to the last (rounds - 1).
+    let round: Vec<u8> = (0..len)
+        .map(|_| {
+            let from_end = splitmix64(&mut state).trailing_zeros().min(rounds - 1);
+            (rounds - 1 - from_end) as u8
+        })
+        .collect();
+    let mut start = vec![0u32; rounds as usize + 1];
+    for &r in &round {
+        start[r as usize + 1] += 1;
+    }
+    for r in 0..rounds as usize {
+        start[r + 1] += start[r];
+    }
+    let mut order = vec![0u32; len];
+    for (id, &r) in round.iter().enumerate() {
+        order[start[r as usize] as usize] = id as u32;
+        start[r as usize] += 1;
+    }
+    order
 }
 
 /// Position of a direction along a Hilbert curve on one face of the cube map (40 bits: 3 for

@@ -140,12 +140,10 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// Signed area of the spherical triangle `a, b, c` (positive when counter-clockwise seen from
-/// outside).
-fn triangle_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let numerator = dot(a, cross(b, c));
-    let denominator = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
-    2.0 * numerator.atan2(denominator)
+/// Half the signed area of the spherical triangle `a, b, c` (positive when counter-clockwise
+/// seen from outside) is the argument of this complex number, `(re, im)`.
+fn half_area_phasor(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> (f64, f64) {
+    (1.0 + dot(a, b) + dot(b, c) + dot(c, a), dot(a, cross(b, c)))
 }
 
 impl Diagram {
@@ -383,9 +381,19 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
     };
     let v0 = at(0);
     if (1..m).all(|k| dot(v0, at(k)) > 0.0) {
-        return (1..m - 1)
-            .map(|k| triangle_area(v0, at(k), at(k + 1)))
-            .sum();
+        // The fan's half areas add up to less than pi (the cell lies in the hemisphere around
+        // v0), so their sum is the argument of the product of their phasors: one atan2 per
+        // cell. The product is rescaled before it could overflow.
+        let (mut re, mut im) = (1.0, 0.0);
+        for k in 1..m - 1 {
+            let (x, y) = half_area_phasor(v0, at(k), at(k + 1));
+            (re, im) = (re * x - im * y, re * y + im * x);
+            let size = re.abs() + im.abs();
+            if size > 1e100 {
+                (re, im) = (re / size, im / size);
+            }
+        }
+        return 2.0 * im.atan2(re);
     }
     let mut turning = 0.0;
     let mut before = edge_normal(m - 1);
