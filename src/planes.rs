@@ -7,7 +7,6 @@
 use crate::cap::Cap;
 use crate::hilbert;
 use crate::predicates::{proportional, Row};
-use rustc_hash::FxHashMap;
 
 /// The planes `h_i = (c_i, cos r_i)` of the input caps, in input order, with duplicates
 /// grouped.
@@ -22,9 +21,10 @@ pub struct Planes {
 }
 
 impl Planes {
-    /// The planes of `caps`. Expected O(n): rows with the same dual point have the same
-    /// rounded quotient `c / t` (the exact quotients are equal and division is correctly
-    /// rounded), so only rows with equal rounded quotients are compared exactly.
+    /// The planes of `caps`. Rows with the same dual point have the same rounded quotient
+    /// `c / t` (the exact quotients are equal and division is correctly rounded), so only rows
+    /// with equal rounded quotients are compared exactly: they are brought together by a radix
+    /// sort on a 64-bit mix of the quotient's bits, O(n).
     pub fn new(caps: &[Cap]) -> Planes {
         Planes::from_rows(caps.iter().map(Cap::plane).collect())
     }
@@ -37,32 +37,34 @@ impl Planes {
             "bug: more planes than u32 indices"
         );
         let mut owner: Vec<u32> = (0..rows.len() as u32).collect();
-        // The first row of every rounded quotient, keyed by a 64-bit mix of the quotient's
-        // bits (rows with equal quotients have equal keys; rows with equal keys are compared
-        // exactly); further distinct planes with the same key (rare) in `more`.
-        let mut first: FxHashMap<u64, u32> = FxHashMap::default();
-        first.reserve(rows.len());
-        let mut more: FxHashMap<u64, Vec<u32>> = FxHashMap::default();
-        for (i, row) in rows.iter().enumerate() {
-            let key = [0, 1, 2].iter().fold(0u64, |h, &k| {
-                let bits = (row[k] / row[3] + 0.0).to_bits();
-                (h.rotate_left(21) ^ bits).wrapping_mul(0x9e37_79b9_7f4a_7c15)
-            });
-            let j = *first.entry(key).or_insert(i as u32);
-            if j == i as u32 {
-                continue;
-            }
-            if proportional(&rows[j as usize], row) {
-                owner[i] = j;
-                continue;
-            }
-            let group = more.entry(key).or_default();
-            match group
-                .iter()
-                .find(|&&k| proportional(&rows[k as usize], row))
-            {
-                Some(&k) => owner[i] = k,
-                None => group.push(i as u32),
+        let mut keyed: Vec<(u64, u32)> = rows
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                let key = [0, 1, 2].iter().fold(0u64, |h, &k| {
+                    let bits = (row[k] / row[3] + 0.0).to_bits();
+                    (h.rotate_left(21) ^ bits).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                });
+                (key, i as u32)
+            })
+            .collect();
+        // Stable: rows with equal keys stay in input order, so a group's first row comes first.
+        radsort::sort_by_key(&mut keyed, |&(key, _)| key);
+        // The first row of every distinct plane among rows with one key (usually one plane).
+        let mut firsts: Vec<u32> = Vec::new();
+        for run in keyed
+            .chunk_by(|a, b| a.0 == b.0)
+            .filter(|run| run.len() > 1)
+        {
+            firsts.clear();
+            for &(_, i) in run {
+                match firsts
+                    .iter()
+                    .find(|&&j| proportional(&rows[j as usize], &rows[i as usize]))
+                {
+                    Some(&j) => owner[i as usize] = j,
+                    None => firsts.push(i),
+                }
             }
         }
         Planes { rows, owner }
