@@ -90,6 +90,7 @@ pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
         method,
         planes,
         vertices: Vec::new(),
+        cell_position: (0..n as u32).collect(),
         cell_offsets: Vec::new(),
         cell_vertices: Vec::new(),
         neighbor_offsets: Vec::new(),
@@ -147,7 +148,8 @@ fn half_area_phasor(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> (f64, f64) {
 }
 
 impl Diagram {
-    /// Store cells given as `(generator, vertices, neighbors)` in CSR form.
+    /// Store cells given as `(generator, vertices, neighbors)` in CSR form, in generator
+    /// order.
     fn set_cells(&mut self, mut cells: Vec<(u32, Vec<u32>, Vec<u32>)>) {
         cells.sort_by_key(|c| c.0);
         let n = self.nonempty.len();
@@ -211,17 +213,29 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
 
 /// Full-dimensional conv(G*): facets are vertices, hull edges are Voronoi edges.
 ///
-/// Cells are stored by generator but walked in local order, and vertices are numbered in the
-/// order the walk first meets them: at 10^6 caps the builder is bound by memory access, and
-/// local ids (unlike generators) put neighbouring cells, their vertices and their rows near
-/// each other in memory. The only scattered accesses left are one contiguous write per cell
-/// into the generator-indexed tables.
+/// Cells are walked and stored in local order, and vertices are numbered in the order the walk
+/// first meets them: at 10^6 caps the builder is bound by memory access, and local ids (unlike
+/// generators) put neighbouring cells, their vertices and their rows near each other in
+/// memory; the final edge list is put in generator order by a radix sort.
 fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
     let generators = &facets.generators;
     let rows: Vec<Row> = generators.iter().map(|&g| *diagram.plane(g)).collect();
 
-    // A cell has one vertex per facet it is a corner of; its walk starts at its first slot.
+    // Cells are stored in local order, then the generators that are no local id (duplicates),
+    // which are empty.
+    let n = diagram.len();
     let local_count = generators.len();
+    diagram.cell_position = vec![UNSET; n];
+    for (l, &g) in generators.iter().enumerate() {
+        diagram.cell_position[g as usize] = l as u32;
+    }
+    let mut unused = local_count as u32;
+    for p in diagram.cell_position.iter_mut().filter(|p| **p == UNSET) {
+        *p = unused;
+        unused += 1;
+    }
+
+    // A cell has one vertex per facet it is a corner of; its walk starts at its first slot.
     let mut degree = vec![0u32; local_count];
     let mut first_slot = vec![UNSET; local_count];
     for (slot, &l) in facets.corners.iter().enumerate() {
@@ -230,21 +244,16 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
             first_slot[l as usize] = slot as u32;
         }
     }
-    let n = diagram.len();
-    let mut generator_degree = vec![0u32; n];
-    for (l, &g) in generators.iter().enumerate() {
-        generator_degree[g as usize] = degree[l];
-    }
-    drop(degree);
     diagram.cell_offsets = Vec::with_capacity(n + 1);
     diagram.cell_offsets.push(0);
     let mut total = 0u32;
-    for (i, &d) in generator_degree.iter().enumerate() {
+    for (&d, &g) in degree.iter().zip(generators) {
         total += d;
         diagram.cell_offsets.push(total);
-        diagram.nonempty[i] = d > 0;
+        diagram.nonempty[g as usize] = d > 0;
     }
-    drop(generator_degree);
+    diagram.cell_offsets.resize(n + 1, total);
+    drop(degree);
     diagram.cell_vertices = vec![0; total as usize];
     diagram.cell_neighbors = vec![0; total as usize];
 
@@ -290,8 +299,8 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
         }
         let (l, start_slot) = (l as u32, start_slot as usize);
         let i = generators[l as usize];
-        let cell = diagram.cell_offsets[i as usize] as usize
-            ..diagram.cell_offsets[i as usize + 1] as usize;
+        let cell = diagram.cell_offsets[l as usize] as usize
+            ..diagram.cell_offsets[l as usize + 1] as usize;
         let start_facet = facet_of(start_slot);
         let (mut f, mut slot) = (start_facet, start_slot);
         for position in cell.clone() {
@@ -327,16 +336,16 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
             "bug: cell walk did not close"
         );
         // Rounding can push the area of a sliver below zero; the true area is positive.
-        diagram.cell_area[i as usize] = polygon_area(diagram, i, cell).max(0.0);
+        diagram.cell_area[l as usize] = polygon_area(diagram, i, cell).max(0.0);
     }
     diagram.neighbor_offsets = diagram.cell_offsets.clone();
 
-    // Edges in generator order, from the cells (sequential reads).
+    // Edges sorted by generators. Edge [i, j] (i < j) comes from cell i: cells emit their own
+    // edges sorted by j, in local order, and a stable radix sort on i puts the cells in order.
     diagram.edges.reserve(facets.corners.len() / 2);
     let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
-    for i in 0..n as u32 {
-        let cell = diagram.cell_offsets[i as usize] as usize
-            ..diagram.cell_offsets[i as usize + 1] as usize;
+    for (l, &i) in generators.iter().enumerate() {
+        let cell = diagram.cell_offsets[l] as usize..diagram.cell_offsets[l + 1] as usize;
         let vertices = &diagram.cell_vertices[cell.clone()];
         let neighbors = &diagram.cell_neighbors[cell];
         let m = vertices.len();
@@ -354,6 +363,7 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
                 vertices: Some([a, b]),
             }));
     }
+    radsort::sort_by_key(&mut diagram.edges, |edge| edge.cells[0]);
 }
 
 /// Area of the convex cell `i` stored at `cell`. A cell within 90 degrees of its first vertex is

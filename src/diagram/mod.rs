@@ -70,14 +70,21 @@ pub struct Diagram {
     method: Method,
     planes: Planes,
     vertices: Vec<[f64; 3]>,
-    /// Cell `i` owns `cell_vertices[cell_offsets[i]..cell_offsets[i + 1]]`.
+    /// Where cell `i` is stored: the tables below are indexed by position `p =
+    /// cell_position[i]`, a permutation of the generators. The builder stores cells in the
+    /// order it walks them (spatially coherent), so that it writes them sequentially.
+    cell_position: Vec<u32>,
+    /// The cell at position `p` owns `cell_vertices[cell_offsets[p]..cell_offsets[p + 1]]`.
     cell_offsets: Vec<u32>,
     cell_vertices: Vec<u32>,
-    /// Cell `i` owns `cell_neighbors[neighbor_offsets[i]..neighbor_offsets[i + 1]]`: the same
-    /// ranges as `cell_offsets`, except for a hemisphere (no vertex, one neighbour).
+    /// The cell at position `p` owns
+    /// `cell_neighbors[neighbor_offsets[p]..neighbor_offsets[p + 1]]`: the same ranges as
+    /// `cell_offsets`, except for a hemisphere (no vertex, one neighbour).
     neighbor_offsets: Vec<u32>,
     cell_neighbors: Vec<u32>,
+    /// Area of the cell at position `p`.
     cell_area: Vec<f64>,
+    /// Whether cell `i` (by generator) is non-empty.
     nonempty: Vec<bool>,
     edges: Vec<Edge>,
 }
@@ -113,23 +120,23 @@ impl Diagram {
 
     /// Cell `i`, or `None` when region `i` is empty.
     pub fn cell(&self, i: u32) -> Option<Cell<'_>> {
-        let i = i as usize;
-        if !self.nonempty[i] {
+        if !self.nonempty[i as usize] {
             return None;
         }
-        let range = self.cell_offsets[i] as usize..self.cell_offsets[i + 1] as usize;
+        let p = self.cell_position[i as usize] as usize;
+        let range = self.cell_offsets[p] as usize..self.cell_offsets[p + 1] as usize;
         Some(Cell {
             vertices: &self.cell_vertices[range],
-            neighbors: self.neighbors(i as u32),
-            area: self.cell_area[i],
+            neighbors: self.neighbors(i),
+            area: self.cell_area[p],
         })
     }
 
     /// The generators whose cells share an edge with cell `i` (empty slice for empty cells).
     pub fn neighbors(&self, i: u32) -> &[u32] {
-        let i = i as usize;
+        let p = self.cell_position[i as usize] as usize;
         &self.cell_neighbors
-            [self.neighbor_offsets[i] as usize..self.neighbor_offsets[i + 1] as usize]
+            [self.neighbor_offsets[p] as usize..self.neighbor_offsets[p + 1] as usize]
     }
 
     /// Number of non-empty cells.

@@ -186,6 +186,14 @@ impl Diagram {
                 && offsets.last().map(|&o| o as usize) == Some(len)
                 && offsets.windows(2).all(|w| w[0] <= w[1])
         };
+        let mut positions = self.cell_position.clone();
+        positions.sort_unstable();
+        if positions.len() != n || positions.iter().enumerate().any(|(k, &p)| p as usize != k) {
+            report.storage(format!(
+                "cell positions are not a permutation of the {n} generators"
+            ));
+            return;
+        }
         if !offsets_fit(&self.cell_offsets, self.cell_vertices.len())
             || !offsets_fit(&self.neighbor_offsets, self.cell_neighbors.len())
         {
@@ -199,7 +207,8 @@ impl Diagram {
             return;
         }
         for i in 0..n {
-            let range = self.cell_offsets[i] as usize..self.cell_offsets[i + 1] as usize;
+            let p = self.cell_position[i] as usize;
+            let range = self.cell_offsets[p] as usize..self.cell_offsets[p + 1] as usize;
             if !self.nonempty[i] && !range.is_empty() {
                 report.cell(i as u32, "empty but has vertices".into());
             }
@@ -212,7 +221,7 @@ impl Diagram {
                 }
             }
             let neighbor_range =
-                self.neighbor_offsets[i] as usize..self.neighbor_offsets[i + 1] as usize;
+                self.neighbor_offsets[p] as usize..self.neighbor_offsets[p + 1] as usize;
             if !self.nonempty[i] && !neighbor_range.is_empty() {
                 report.cell(i as u32, "empty but has neighbours".into());
             }
