@@ -229,10 +229,9 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
     for (l, &g) in generators.iter().enumerate() {
         diagram.cell_position[g as usize] = l as u32;
     }
-    let mut unused = local_count as u32;
-    for p in diagram.cell_position.iter_mut().filter(|p| **p == UNSET) {
-        *p = unused;
-        unused += 1;
+    let unused = diagram.cell_position.iter_mut().filter(|p| **p == UNSET);
+    for (position, p) in (local_count as u32..).zip(unused) {
+        *p = position;
     }
 
     // A cell has one vertex per facet it is a corner of; its walk starts at its first slot.
