@@ -24,7 +24,8 @@ const MEMBER: u32 = u32::MAX;
 /// Marks an unset entry of a per-vertex or per-triangle table.
 const UNSET: u32 = u32::MAX;
 
-/// One triangle, in one 64-byte cache line: what a walk step or a visibility test reads.
+/// One triangle, in one 64-byte cache line: what a walk step or a visibility test reads,
+/// including its mark.
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 struct Triangle {
@@ -34,16 +35,19 @@ struct Triangle {
     neighbors: [u32; 3],
     /// `orient4` filter of the triangle's plane.
     cache: Orient4Cache,
+    /// `2 * epoch + 1` visible from the point being inserted, `2 * epoch` tested and not
+    /// visible; anything else: not tested yet.
+    mark: u32,
 }
+
+const _: () = assert!(std::mem::size_of::<Triangle>() == 64);
 
 struct Triangulation {
     /// Rows of the points, indexed by local id (insertion order).
     rows: Vec<Row>,
     triangles: Vec<Triangle>,
     free: Vec<u32>,
-    /// Per-triangle mark: `2 * epoch + 1` visible from the point being inserted, `2 * epoch`
-    /// tested and not visible; anything else: not tested yet.
-    marks: Vec<u32>,
+    /// Insertion counter of the triangle marks.
     epoch: u32,
     reference: InteriorReference,
     /// Step cap of a walk; `None` for the default.
@@ -101,12 +105,10 @@ impl Triangulation {
             "bug: too many points for 32-bit triangle marks"
         );
         let reference = InteriorReference::new(simplex.map(|l| rows[l as usize]));
-        let capacity = 2 * n;
         let mut t = Triangulation {
             rows,
-            triangles: Vec::with_capacity(capacity),
+            triangles: Vec::with_capacity(2 * n),
             free: Vec::new(),
-            marks: Vec::with_capacity(capacity),
             epoch: 1,
             reference,
             walk_limit: None,
@@ -158,16 +160,15 @@ impl Triangulation {
                 self.row(corners[1]),
                 self.row(corners[2]),
             ),
+            mark: 0,
         };
         match self.free.pop() {
             Some(t) => {
                 self.triangles[t as usize] = triangle;
-                self.marks[t as usize] = 0;
                 t
             }
             None => {
                 self.triangles.push(triangle);
-                self.marks.push(0);
                 (self.triangles.len() - 1) as u32
             }
         }
@@ -195,24 +196,24 @@ impl Triangulation {
         self.visible.clear();
         self.horizon.clear();
         self.visible.push(seen);
-        self.marks[seen as usize] = visible_mark;
+        self.triangles[seen as usize].mark = visible_mark;
         let mut next = 0;
         while next < self.visible.len() {
             let t = self.visible[next];
             next += 1;
             for k in 0..3 {
                 let u = self.triangles[t as usize].neighbors[k];
-                let mark = self.marks[u as usize];
+                let mark = self.triangles[u as usize].mark;
                 if mark == visible_mark {
                     continue;
                 }
                 if mark != hidden_mark {
                     if self.side(u, p) == Sign::Negative {
-                        self.marks[u as usize] = visible_mark;
+                        self.triangles[u as usize].mark = visible_mark;
                         self.visible.push(u);
                         continue;
                     }
-                    self.marks[u as usize] = hidden_mark;
+                    self.triangles[u as usize].mark = hidden_mark;
                 }
                 let corners = self.triangles[t as usize].corners;
                 let back = (0..3)
@@ -368,14 +369,14 @@ impl Triangulation {
             // The insertion marks are free now: MEMBER marks triangles already collected.
             members.clear();
             members.push(first);
-            self.marks[first as usize] = MEMBER;
+            self.triangles[first as usize].mark = MEMBER;
             let mut next = 0;
             while next < members.len() {
                 let t = members[next];
                 next += 1;
                 for u in self.triangles[t as usize].neighbors {
-                    if facet_of[u as usize] == facet && self.marks[u as usize] != MEMBER {
-                        self.marks[u as usize] = MEMBER;
+                    if facet_of[u as usize] == facet && self.triangles[u as usize].mark != MEMBER {
+                        self.triangles[u as usize].mark = MEMBER;
                         members.push(u);
                     }
                 }

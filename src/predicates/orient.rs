@@ -86,12 +86,17 @@ pub fn orient4(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
 
 /// The cofactors of three fixed rows `a, b, c`, so that `orient4(a, b, c, d)` for many `d`
 /// costs a 4-term dot product in the filter. The exact stage still needs the rows themselves.
+///
+/// 36 bytes with alignment 4, so that a hull triangle (corners, neighbours, this cache and a
+/// mark) fits one 64-byte cache line.
 #[derive(Clone, Copy, Debug)]
+#[repr(C, packed(4))]
 pub struct Orient4Cache {
     /// `det [a; b; c; y] = sum_j y_j cofactor[j]`.
     cofactor: [f64; 4],
-    /// Error bound of the filter for any `y` with `|y_j| <= 2`.
-    bound: f64,
+    /// Error bound of the filter for any `y` with `|y_j| <= 2`, rounded up to f32 (an upper
+    /// bound of a valid bound is a valid bound).
+    bound: f32,
 }
 
 // Error bound of the cached filter. A cofactor is a 3x3 determinant evaluated as a row of c
@@ -111,7 +116,7 @@ impl Orient4Cache {
         }
         Orient4Cache {
             cofactor,
-            bound: 2.0 * bound * 1.0001 + UNDERFLOW_GUARD,
+            bound: round_up_f32(2.0 * bound * 1.0001 + UNDERFLOW_GUARD),
         }
     }
 
@@ -119,10 +124,10 @@ impl Orient4Cache {
     #[inline]
     pub fn orient4_filter(&self, d: &Row) -> Option<Sign> {
         debug_assert!(d.iter().all(|x| x.abs() <= 2.0));
-        let k = &self.cofactor;
+        let k = self.cofactor;
         decide(
             d[0] * k[0] + d[1] * k[1] + d[2] * k[2] + d[3] * k[3],
-            self.bound,
+            f64::from(self.bound),
         )
     }
 
@@ -133,6 +138,17 @@ impl Orient4Cache {
             Some(sign) => sign,
             None => orient4(a, b, c, d),
         }
+    }
+}
+
+/// The smallest f32 at least `x` (infinity above the f32 range): the conversion rounds to a
+/// neighbour of `x`, one step up repairs a downward rounding; widening back is exact.
+fn round_up_f32(x: f64) -> f32 {
+    let y = x as f32;
+    if f64::from(y) < x {
+        y.next_up()
+    } else {
+        y
     }
 }
 
