@@ -11,7 +11,11 @@
 //!   corner `k + 1`, which runs the other way round in it;
 //! - the triangles form a closed surface, the boundary of the hull of the inserted points.
 //!   Coplanar neighbours are allowed (flat facets end up triangulated) and are merged at the
-//!   end.
+//!   end;
+//! - a clear bit `k` of `flat[t]` means that `t` and `neighbor[t][k]` are proven not
+//!   coplanar, so the merge tests only the edges whose bit is set;
+//! - every live triangle's mark is `UNTESTED` (an insertion marks only the triangles it
+//!   tests: the visible ones die, the others are on the horizon and are reset there).
 
 use crate::diagram::FacetComplex;
 use crate::planes::splitmix64;
@@ -19,8 +23,16 @@ use crate::predicates::{orient4, InteriorReference, Orient4Cache, Row, Sign};
 
 /// Corner value of a deleted triangle slot.
 const DEAD: u32 = u32::MAX;
-/// Mark of a triangle collected into a merged facet (insertion marks stay below it).
-const MEMBER: u32 = u32::MAX;
+/// Mark of a triangle not tested against the point being inserted.
+const UNTESTED: u8 = 0;
+/// Mark of a triangle that sees the point being inserted strictly.
+const VISIBLE: u8 = 1;
+/// Mark of a tested triangle whose plane has the point being inserted strictly beneath.
+const BENEATH: u8 = 2;
+/// Mark of a tested triangle whose plane contains the point being inserted.
+const ON_PLANE: u8 = 3;
+/// Mark of a triangle collected into a merged facet.
+const MEMBER: u8 = 4;
 /// Marks an unset entry of a per-vertex or per-triangle table.
 const UNSET: u32 = u32::MAX;
 
@@ -35,9 +47,10 @@ struct Triangle {
     neighbors: [u32; 3],
     /// `orient4` filter of the triangle's plane.
     cache: Orient4Cache,
-    /// `2 * epoch + 1` visible from the point being inserted, `2 * epoch` tested and not
-    /// visible; anything else: not tested yet.
-    mark: u32,
+    /// Where the point being inserted lies with respect to the triangle's plane.
+    mark: u8,
+    /// Bit `k` clear: the triangle and `neighbors[k]` are proven not coplanar.
+    flat: u8,
 }
 
 const _: () = assert!(std::mem::size_of::<Triangle>() == 64);
@@ -47,8 +60,6 @@ struct Triangulation {
     rows: Vec<Row>,
     triangles: Vec<Triangle>,
     free: Vec<u32>,
-    /// Insertion counter of the triangle marks.
-    epoch: u32,
     reference: InteriorReference,
     /// Step cap of a walk; `None` for the default.
     walk_limit: Option<usize>,
@@ -60,7 +71,9 @@ struct Triangulation {
     starting_at: Vec<u32>,
     /// Scratch lists reused across insertions.
     visible: Vec<u32>,
-    horizon: Vec<(u32, u32, u32, usize)>,
+    /// Horizon edges `a -> b` of the visible region: `(a, b, kept triangle across, index of
+    /// the edge in it, whether the new point is in the kept triangle's plane)`.
+    horizon: Vec<(u32, u32, u32, usize, bool)>,
     created: Vec<u32>,
 }
 
@@ -102,14 +115,13 @@ impl Triangulation {
         let n = rows.len();
         assert!(
             n < (1 << 30),
-            "bug: too many points for 32-bit triangle marks"
+            "bug: too many points for 32-bit triangle ids"
         );
         let reference = InteriorReference::new(simplex.map(|l| rows[l as usize]));
         let mut t = Triangulation {
             rows,
             triangles: Vec::with_capacity(2 * n),
             free: Vec::new(),
-            epoch: 1,
             reference,
             walk_limit: None,
             random: 0x243f_6a88_85a3_08d3,
@@ -128,6 +140,7 @@ impl Triangulation {
             Sign::Negative => (s0, s2, s1, s3),
             Sign::Zero => panic!("bug: initial simplex is flat"),
         };
+        // No two faces of a tetrahedron are coplanar: their `flat` bits stay clear.
         let faces = [[a, b, c], [a, c, d], [a, d, b], [b, d, c]];
         for face in faces {
             t.allocate(face);
@@ -160,7 +173,8 @@ impl Triangulation {
                 self.row(corners[1]),
                 self.row(corners[2]),
             ),
-            mark: 0,
+            mark: UNTESTED,
+            flat: 0,
         };
         match self.free.pop() {
             Some(t) => {
@@ -172,6 +186,12 @@ impl Triangulation {
                 (self.triangles.len() - 1) as u32
             }
         }
+    }
+
+    /// Record whether triangle `t` and its neighbour across edge `k` may be coplanar.
+    fn set_flat(&mut self, t: u32, k: usize, flat: bool) {
+        let triangle = &mut self.triangles[t as usize];
+        triangle.flat = (triangle.flat & !(1 << k)) | (u8::from(flat) << k);
     }
 
     /// `orient4` of triangle `t` with point `p` (exact; `Negative` = `p` strictly beyond).
@@ -189,38 +209,39 @@ impl Triangulation {
         let Some(seen) = self.find_visible(p) else {
             return;
         };
-        self.epoch += 1;
-        let (visible_mark, hidden_mark) = (2 * self.epoch + 1, 2 * self.epoch);
-
         // The visible region is connected: a search from `seen` over visible triangles.
         self.visible.clear();
         self.horizon.clear();
         self.visible.push(seen);
-        self.triangles[seen as usize].mark = visible_mark;
+        self.triangles[seen as usize].mark = VISIBLE;
         let mut next = 0;
         while next < self.visible.len() {
             let t = self.visible[next];
             next += 1;
             for k in 0..3 {
                 let u = self.triangles[t as usize].neighbors[k];
-                let mark = self.triangles[u as usize].mark;
-                if mark == visible_mark {
+                let mut mark = self.triangles[u as usize].mark;
+                if mark == VISIBLE {
                     continue;
                 }
-                if mark != hidden_mark {
-                    if self.side(u, p) == Sign::Negative {
-                        self.triangles[u as usize].mark = visible_mark;
+                if mark == UNTESTED {
+                    mark = match self.side(u, p) {
+                        Sign::Negative => VISIBLE,
+                        Sign::Zero => ON_PLANE,
+                        Sign::Positive => BENEATH,
+                    };
+                    self.triangles[u as usize].mark = mark;
+                    if mark == VISIBLE {
                         self.visible.push(u);
                         continue;
                     }
-                    self.triangles[u as usize].mark = hidden_mark;
                 }
                 let corners = self.triangles[t as usize].corners;
                 let back = (0..3)
                     .find(|&j| self.triangles[u as usize].neighbors[j] == t)
                     .expect("bug: neighbour relation is not symmetric");
                 self.horizon
-                    .push((corners[k], corners[(k + 1) % 3], u, back));
+                    .push((corners[k], corners[(k + 1) % 3], u, back, mark == ON_PLANE));
             }
         }
 
@@ -230,23 +251,37 @@ impl Triangulation {
         }
 
         // One triangle (a, b, p) per horizon edge a -> b, glued to the kept triangle across
-        // the edge and to its two new neighbours.
+        // the edge (coplanar exactly when p is in the kept triangle's plane) and to its two new
+        // neighbours.
         self.created.clear();
         for h in 0..self.horizon.len() {
-            let (a, b, kept, back) = self.horizon[h];
+            let (a, b, kept, back, on_plane) = self.horizon[h];
             let t = self.allocate([a, b, p]);
             self.triangles[t as usize].neighbors[0] = kept;
             self.triangles[kept as usize].neighbors[back] = t;
+            self.triangles[kept as usize].mark = UNTESTED;
+            self.set_flat(t, 0, on_plane);
+            self.set_flat(kept, back, on_plane);
             debug_assert_eq!(self.starting_at[a as usize], UNSET, "bug: pinched horizon");
             self.starting_at[a as usize] = t;
             self.created.push(t);
         }
-        for &t in &self.created {
+        // (a, b, p) and the next (b, c, p) are coplanar iff orient4(a, b, p, c) is zero; the
+        // filter alone proves most of them not.
+        for h in 0..self.created.len() {
+            let t = self.created[h];
             let b = self.triangles[t as usize].corners[1];
             let after = self.starting_at[b as usize];
             debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
             self.triangles[t as usize].neighbors[1] = after;
             self.triangles[after as usize].neighbors[2] = t;
+            let c = self.triangles[after as usize].corners[1];
+            let flat = self.triangles[t as usize]
+                .cache
+                .orient4_filter(self.row(c))
+                .is_none();
+            self.set_flat(t, 1, flat);
+            self.set_flat(after, 2, flat);
         }
         for &t in &self.created {
             let a = self.triangles[t as usize].corners[0];
@@ -309,8 +344,8 @@ impl Triangulation {
     fn facets(mut self, generators: Vec<u32>) -> FacetComplex {
         let slots = self.triangles.len();
         let live = |t: usize| self.triangles[t].corners[0] != DEAD;
-        // Union-find over triangles joined by coplanar neighbours; every edge is tested once,
-        // from its triangle with the smaller slot.
+        // Union-find over triangles joined by coplanar neighbours; every edge not proven
+        // non-coplanar is tested once, from its triangle with the smaller slot.
         let mut parent: Vec<u32> = (0..slots as u32).collect();
         let root = |parent: &mut Vec<u32>, mut t: u32| {
             while parent[t as usize] != t {
@@ -324,7 +359,7 @@ impl Triangulation {
             let triangle = &self.triangles[t];
             for k in 0..3 {
                 let u = triangle.neighbors[k];
-                if (u as usize) < t {
+                if triangle.flat & (1 << k) == 0 || (u as usize) < t {
                     continue;
                 }
                 let (a, b) = (triangle.corners[k], triangle.corners[(k + 1) % 3]);
@@ -366,7 +401,7 @@ impl Triangulation {
                 complex.push_facet(&triangle.corners, &across);
                 continue;
             }
-            // The insertion marks are free now: MEMBER marks triangles already collected.
+            // Every live triangle is UNTESTED now: MEMBER marks triangles already collected.
             members.clear();
             members.push(first);
             self.triangles[first as usize].mark = MEMBER;
