@@ -109,6 +109,20 @@ pub(super) fn hull_with_walk_limit(
     triangulation.facets(generators)
 }
 
+/// Ask the processor to fetch the cache line holding `value` (a hint; no effect on results).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint that never faults, and the pointer comes from a reference.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            (value as *const T).cast::<i8>(),
+        );
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
 impl Triangulation {
     /// The tetrahedron on the local points `simplex`, oriented counter-clockwise from outside.
     fn new(rows: Vec<Row>, simplex: [u32; 4]) -> Triangulation {
@@ -188,6 +202,14 @@ impl Triangulation {
         }
     }
 
+    /// Start loading the triangles next to `t`, which the search of the visible region tests
+    /// next.
+    fn prefetch_neighbors(&self, t: u32) {
+        for u in self.triangles[t as usize].neighbors {
+            prefetch(&self.triangles[u as usize]);
+        }
+    }
+
     /// Record whether triangle `t` and its neighbour across edge `k` may be coplanar.
     fn set_flat(&mut self, t: u32, k: usize, flat: bool) {
         let triangle = &mut self.triangles[t as usize];
@@ -214,6 +236,7 @@ impl Triangulation {
         self.horizon.clear();
         self.visible.push(seen);
         self.triangles[seen as usize].mark = VISIBLE;
+        self.prefetch_neighbors(seen);
         let mut next = 0;
         while next < self.visible.len() {
             let t = self.visible[next];
@@ -233,10 +256,13 @@ impl Triangulation {
                     self.triangles[u as usize].mark = mark;
                     if mark == VISIBLE {
                         self.visible.push(u);
+                        self.prefetch_neighbors(u);
                         continue;
                     }
                 }
                 let corners = self.triangles[t as usize].corners;
+                // The new triangle on this edge needs the rows of its ends.
+                prefetch(self.row(corners[k]));
                 let back = (0..3)
                     .find(|&j| self.triangles[u as usize].neighbors[j] == t)
                     .expect("bug: neighbour relation is not symmetric");
@@ -311,6 +337,7 @@ impl Triangulation {
             if filter == Some(Sign::Negative) {
                 return Some(t);
             }
+            self.prefetch_neighbors(t);
             let corners = self.triangles[t as usize].corners;
             let start = (splitmix64(&mut self.random) % 3) as usize;
             let mut moved = false;
