@@ -8,7 +8,7 @@
 //! - every live triangle `(a, b, c)` is counter-clockwise seen from outside: every inserted
 //!   point `d` gives `orient4(a, b, c, d)` `Positive` or `Zero`;
 //! - `neighbor[t][k]` is the live triangle on the other side of the edge from corner `k` to
-//!   corner `k + 1`, which runs the other way round in it;
+//!   corner `k + 1`, which runs the other way round in it, as its edge `twin[t][k]`;
 //! - the triangles form a closed surface, the boundary of the hull of the inserted points.
 //!   Coplanar neighbours are allowed (flat facets end up triangulated) and are merged at the
 //!   end;
@@ -51,6 +51,23 @@ struct Triangle {
     mark: u8,
     /// Bit `k` clear: the triangle and `neighbors[k]` are proven not coplanar.
     flat: u8,
+    /// Bits `2k, 2k + 1`: the index of the shared edge in `neighbors[k]`.
+    twins: u8,
+}
+
+impl Triangle {
+    /// The index of edge `k` in the neighbour across it.
+    fn twin(&self, k: usize) -> usize {
+        usize::from(self.twins >> (2 * k) & 3)
+    }
+
+    /// Set the neighbour across edge `k` to `u`, where the edge has index `j`; `flat`: whether
+    /// the two may be coplanar.
+    fn set_edge(&mut self, k: usize, u: u32, j: usize, flat: bool) {
+        self.neighbors[k] = u;
+        self.twins = (self.twins & !(3 << (2 * k))) | ((j as u8) << (2 * k));
+        self.flat = (self.flat & !(1 << k)) | (u8::from(flat) << k);
+    }
 }
 
 const _: () = assert!(std::mem::size_of::<Triangle>() == 64);
@@ -163,11 +180,11 @@ impl Triangulation {
         for f in 0..4 {
             for k in 0..3 {
                 let (x, y) = (faces[f][k], faces[f][(k + 1) % 3]);
-                let (g, _) = (0..4)
+                let (g, j) = (0..4)
                     .flat_map(|g| (0..3).map(move |j| (g, j)))
                     .find(|&(g, j)| faces[g][j] == y && faces[g][(j + 1) % 3] == x)
                     .expect("bug: tetrahedron edge without a twin");
-                t.triangles[f].neighbors[k] = g as u32;
+                t.triangles[f].set_edge(k, g as u32, j, false);
             }
         }
         t
@@ -189,6 +206,7 @@ impl Triangulation {
             ),
             mark: UNTESTED,
             flat: 0,
+            twins: 0,
         };
         match self.free.pop() {
             Some(t) => {
@@ -210,10 +228,11 @@ impl Triangulation {
         }
     }
 
-    /// Record whether triangle `t` and its neighbour across edge `k` may be coplanar.
-    fn set_flat(&mut self, t: u32, k: usize, flat: bool) {
-        let triangle = &mut self.triangles[t as usize];
-        triangle.flat = (triangle.flat & !(1 << k)) | (u8::from(flat) << k);
+    /// Make `t` and `u` neighbours across edge `k` of `t`, edge `j` of `u`; `flat`: whether
+    /// they may be coplanar.
+    fn glue(&mut self, t: u32, k: usize, u: u32, j: usize, flat: bool) {
+        self.triangles[t as usize].set_edge(k, u, j, flat);
+        self.triangles[u as usize].set_edge(j, t, k, flat);
     }
 
     /// `orient4` of triangle `t` with point `p` (exact; `Negative` = `p` strictly beyond).
@@ -263,9 +282,7 @@ impl Triangulation {
                 let corners = self.triangles[t as usize].corners;
                 // The new triangle on this edge needs the rows of its ends.
                 prefetch(self.row(corners[k]));
-                let back = (0..3)
-                    .find(|&j| self.triangles[u as usize].neighbors[j] == t)
-                    .expect("bug: neighbour relation is not symmetric");
+                let back = self.triangles[t as usize].twin(k);
                 self.horizon
                     .push((corners[k], corners[(k + 1) % 3], u, back, mark == ON_PLANE));
             }
@@ -283,11 +300,8 @@ impl Triangulation {
         for h in 0..self.horizon.len() {
             let (a, b, kept, back, on_plane) = self.horizon[h];
             let t = self.allocate([a, b, p]);
-            self.triangles[t as usize].neighbors[0] = kept;
-            self.triangles[kept as usize].neighbors[back] = t;
+            self.glue(t, 0, kept, back, on_plane);
             self.triangles[kept as usize].mark = UNTESTED;
-            self.set_flat(t, 0, on_plane);
-            self.set_flat(kept, back, on_plane);
             debug_assert_eq!(self.starting_at[a as usize], UNSET, "bug: pinched horizon");
             self.starting_at[a as usize] = t;
             self.created.push(t);
@@ -299,15 +313,12 @@ impl Triangulation {
             let b = self.triangles[t as usize].corners[1];
             let after = self.starting_at[b as usize];
             debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
-            self.triangles[t as usize].neighbors[1] = after;
-            self.triangles[after as usize].neighbors[2] = t;
             let c = self.triangles[after as usize].corners[1];
             let flat = self.triangles[t as usize]
                 .cache
                 .orient4_filter(self.row(c))
                 .is_none();
-            self.set_flat(t, 1, flat);
-            self.set_flat(after, 2, flat);
+            self.glue(t, 1, after, 2, flat);
         }
         for &t in &self.created {
             let a = self.triangles[t as usize].corners[0];
@@ -348,11 +359,8 @@ impl Triangulation {
                 }
                 let (a, b) = (corners[k], corners[(k + 1) % 3]);
                 if self.reference.orient(self.row(a), self.row(b), self.row(p)) == Sign::Positive {
-                    let u = self.triangles[t as usize].neighbors[k];
-                    entered_by = (0..3)
-                        .find(|&j| self.triangles[u as usize].neighbors[j] == t)
-                        .expect("bug: neighbour relation is not symmetric");
-                    t = u;
+                    entered_by = self.triangles[t as usize].twin(k);
+                    t = self.triangles[t as usize].neighbors[k];
                     moved = true;
                     break;
                 }
