@@ -379,10 +379,14 @@ impl Triangulation {
     fn facets(mut self, generators: Vec<u32>) -> FacetComplex {
         let slots = self.triangles.len();
         let live = |t: usize| self.triangles[t].corners[0] != DEAD;
-        // Union-find over triangles joined by coplanar neighbours; every edge not proven
-        // non-coplanar is tested once, from its triangle with the smaller slot.
-        let mut parent: Vec<u32> = (0..slots as u32).collect();
+        // Union-find over triangles joined by coplanar neighbours, set up at the first join
+        // (empty: every triangle is its own root); every edge not proven non-coplanar is tested
+        // once, from its triangle with the smaller slot.
+        let mut parent: Vec<u32> = Vec::new();
         let root = |parent: &mut Vec<u32>, mut t: u32| {
+            if parent.is_empty() {
+                return t;
+            }
             while parent[t as usize] != t {
                 let up = parent[parent[t as usize] as usize];
                 parent[t as usize] = up;
@@ -404,6 +408,9 @@ impl Triangulation {
                     .find(|&x| x != a && x != b)
                     .expect("bug: neighbour shares all corners");
                 if self.side(t as u32, far) == Sign::Zero {
+                    if parent.is_empty() {
+                        parent = (0..slots as u32).collect();
+                    }
                     let (rt, ru) = (root(&mut parent, t as u32), root(&mut parent, u));
                     parent[rt.max(ru) as usize] = rt.min(ru);
                 }
