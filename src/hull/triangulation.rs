@@ -8,12 +8,13 @@
 //! - every live triangle `(a, b, c)` is counter-clockwise seen from outside: every inserted
 //!   point `d` gives `orient4(a, b, c, d)` `Positive` or `Zero`;
 //! - `neighbor[t][k]` is the live triangle on the other side of the edge from corner `k` to
-//!   corner `k + 1`, which runs the other way round in it, as its edge `twin[t][k]`;
+//!   corner `k + 1`, which runs the other way round in it, as its edge `twin(k)` (stored in
+//!   `t`, so that crossing an edge needs no search);
 //! - the triangles form a closed surface, the boundary of the hull of the inserted points.
 //!   Coplanar neighbours are allowed (flat facets end up triangulated) and are merged at the
 //!   end;
-//! - a clear bit `k` of `flat[t]` means that `t` and `neighbor[t][k]` are proven not
-//!   coplanar, so the merge tests only the edges whose bit is set;
+//! - a clear bit `k` of `t`'s `flat` means that `t` and `neighbor[t][k]` are proven not
+//!   coplanar, so the merge at the end tests only the edges whose bit is set;
 //! - every live triangle's mark is `UNTESTED` (an insertion marks only the triangles it
 //!   tests: the visible ones die, the others are on the horizon and are reset there).
 
@@ -47,7 +48,8 @@ struct Triangle {
     neighbors: [u32; 3],
     /// `orient4` filter of the triangle's plane.
     cache: Orient4Cache,
-    /// Where the point being inserted lies with respect to the triangle's plane.
+    /// Where the point being inserted lies with respect to the triangle's plane (`UNTESTED`,
+    /// `VISIBLE`, `BENEATH`, `ON_PLANE`); `MEMBER` while merging facets.
     mark: u8,
     /// Bit `k` clear: the triangle and `neighbors[k]` are proven not coplanar.
     flat: u8,

@@ -88,7 +88,7 @@ pub fn orient4(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
 /// costs a 4-term dot product in the filter. The exact stage still needs the rows themselves.
 ///
 /// 36 bytes with alignment 4, so that a hull triangle (corners, neighbours, this cache and a
-/// mark) fits one 64-byte cache line.
+/// few bytes of marks) fits one 64-byte cache line.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, packed(4))]
 pub struct Orient4Cache {
