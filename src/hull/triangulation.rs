@@ -8,10 +8,15 @@
 //! - every live triangle `(a, b, c)` is counter-clockwise seen from outside: every inserted
 //!   point `d` gives `orient4(a, b, c, d)` `Positive` or `Zero`;
 //! - `neighbor[t][k]` is the live triangle on the other side of the edge from corner `k` to
-//!   corner `k + 1`, which runs the other way round in it;
+//!   corner `k + 1`, which runs the other way round in it, as its edge `twin(k)` (stored in
+//!   `t`, so that crossing an edge needs no search);
 //! - the triangles form a closed surface, the boundary of the hull of the inserted points.
 //!   Coplanar neighbours are allowed (flat facets end up triangulated) and are merged at the
-//!   end.
+//!   end;
+//! - a clear bit `k` of `t`'s `flat` means that `t` and `neighbor[t][k]` are proven not
+//!   coplanar, so the merge at the end tests only the edges whose bit is set;
+//! - every live triangle's mark is `UNTESTED` (an insertion marks only the triangles it
+//!   tests: the visible ones die, the others are on the horizon and are reset there).
 
 use crate::diagram::FacetComplex;
 use crate::planes::splitmix64;
@@ -19,12 +24,21 @@ use crate::predicates::{orient4, InteriorReference, Orient4Cache, Row, Sign};
 
 /// Corner value of a deleted triangle slot.
 const DEAD: u32 = u32::MAX;
-/// Mark of a triangle collected into a merged facet (insertion marks stay below it).
-const MEMBER: u32 = u32::MAX;
+/// Mark of a triangle not tested against the point being inserted.
+const UNTESTED: u8 = 0;
+/// Mark of a triangle that sees the point being inserted strictly.
+const VISIBLE: u8 = 1;
+/// Mark of a tested triangle whose plane has the point being inserted strictly beneath.
+const BENEATH: u8 = 2;
+/// Mark of a tested triangle whose plane contains the point being inserted.
+const ON_PLANE: u8 = 3;
+/// Mark of a triangle collected into a merged facet.
+const MEMBER: u8 = 4;
 /// Marks an unset entry of a per-vertex or per-triangle table.
 const UNSET: u32 = u32::MAX;
 
-/// One triangle, in one 64-byte cache line: what a walk step or a visibility test reads.
+/// One triangle, in one 64-byte cache line: what a walk step or a visibility test reads,
+/// including its mark.
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 struct Triangle {
@@ -34,17 +48,37 @@ struct Triangle {
     neighbors: [u32; 3],
     /// `orient4` filter of the triangle's plane.
     cache: Orient4Cache,
+    /// Where the point being inserted lies with respect to the triangle's plane (`UNTESTED`,
+    /// `VISIBLE`, `BENEATH`, `ON_PLANE`); `MEMBER` while merging facets.
+    mark: u8,
+    /// Bit `k` clear: the triangle and `neighbors[k]` are proven not coplanar.
+    flat: u8,
+    /// Bits `2k, 2k + 1`: the index of the shared edge in `neighbors[k]`.
+    twins: u8,
 }
+
+impl Triangle {
+    /// The index of edge `k` in the neighbour across it.
+    fn twin(&self, k: usize) -> usize {
+        usize::from(self.twins >> (2 * k) & 3)
+    }
+
+    /// Set the neighbour across edge `k` to `u`, where the edge has index `j`; `flat`: whether
+    /// the two may be coplanar.
+    fn set_edge(&mut self, k: usize, u: u32, j: usize, flat: bool) {
+        self.neighbors[k] = u;
+        self.twins = (self.twins & !(3 << (2 * k))) | ((j as u8) << (2 * k));
+        self.flat = (self.flat & !(1 << k)) | (u8::from(flat) << k);
+    }
+}
+
+const _: () = assert!(std::mem::size_of::<Triangle>() == 64);
 
 struct Triangulation {
     /// Rows of the points, indexed by local id (insertion order).
     rows: Vec<Row>,
     triangles: Vec<Triangle>,
     free: Vec<u32>,
-    /// Per-triangle mark: `2 * epoch + 1` visible from the point being inserted, `2 * epoch`
-    /// tested and not visible; anything else: not tested yet.
-    marks: Vec<u32>,
-    epoch: u32,
     reference: InteriorReference,
     /// Step cap of a walk; `None` for the default.
     walk_limit: Option<usize>,
@@ -56,7 +90,9 @@ struct Triangulation {
     starting_at: Vec<u32>,
     /// Scratch lists reused across insertions.
     visible: Vec<u32>,
-    horizon: Vec<(u32, u32, u32, usize)>,
+    /// Horizon edges `a -> b` of the visible region: `(a, b, kept triangle across, index of
+    /// the edge in it, whether the new point is in the kept triangle's plane)`.
+    horizon: Vec<(u32, u32, u32, usize, bool)>,
     created: Vec<u32>,
 }
 
@@ -92,22 +128,33 @@ pub(super) fn hull_with_walk_limit(
     triangulation.facets(generators)
 }
 
+/// Ask the processor to fetch the cache line holding `value` (a hint; no effect on results).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint that never faults, and the pointer comes from a reference.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            (value as *const T).cast::<i8>(),
+        );
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
 impl Triangulation {
     /// The tetrahedron on the local points `simplex`, oriented counter-clockwise from outside.
     fn new(rows: Vec<Row>, simplex: [u32; 4]) -> Triangulation {
         let n = rows.len();
         assert!(
             n < (1 << 30),
-            "bug: too many points for 32-bit triangle marks"
+            "bug: too many points for 32-bit triangle ids"
         );
         let reference = InteriorReference::new(simplex.map(|l| rows[l as usize]));
-        let capacity = 2 * n;
         let mut t = Triangulation {
             rows,
-            triangles: Vec::with_capacity(capacity),
+            triangles: Vec::with_capacity(2 * n),
             free: Vec::new(),
-            marks: Vec::with_capacity(capacity),
-            epoch: 1,
             reference,
             walk_limit: None,
             random: 0x243f_6a88_85a3_08d3,
@@ -126,6 +173,7 @@ impl Triangulation {
             Sign::Negative => (s0, s2, s1, s3),
             Sign::Zero => panic!("bug: initial simplex is flat"),
         };
+        // No two faces of a tetrahedron are coplanar: their `flat` bits stay clear.
         let faces = [[a, b, c], [a, c, d], [a, d, b], [b, d, c]];
         for face in faces {
             t.allocate(face);
@@ -134,11 +182,11 @@ impl Triangulation {
         for f in 0..4 {
             for k in 0..3 {
                 let (x, y) = (faces[f][k], faces[f][(k + 1) % 3]);
-                let (g, _) = (0..4)
+                let (g, j) = (0..4)
                     .flat_map(|g| (0..3).map(move |j| (g, j)))
                     .find(|&(g, j)| faces[g][j] == y && faces[g][(j + 1) % 3] == x)
                     .expect("bug: tetrahedron edge without a twin");
-                t.triangles[f].neighbors[k] = g as u32;
+                t.triangles[f].set_edge(k, g as u32, j, false);
             }
         }
         t
@@ -158,19 +206,35 @@ impl Triangulation {
                 self.row(corners[1]),
                 self.row(corners[2]),
             ),
+            mark: UNTESTED,
+            flat: 0,
+            twins: 0,
         };
         match self.free.pop() {
             Some(t) => {
                 self.triangles[t as usize] = triangle;
-                self.marks[t as usize] = 0;
                 t
             }
             None => {
                 self.triangles.push(triangle);
-                self.marks.push(0);
                 (self.triangles.len() - 1) as u32
             }
         }
+    }
+
+    /// Start loading the triangles next to `t`, which the search of the visible region tests
+    /// next.
+    fn prefetch_neighbors(&self, t: u32) {
+        for u in self.triangles[t as usize].neighbors {
+            prefetch(&self.triangles[u as usize]);
+        }
+    }
+
+    /// Make `t` and `u` neighbours across edge `k` of `t`, edge `j` of `u`; `flat`: whether
+    /// they may be coplanar.
+    fn glue(&mut self, t: u32, k: usize, u: u32, j: usize, flat: bool) {
+        self.triangles[t as usize].set_edge(k, u, j, flat);
+        self.triangles[u as usize].set_edge(j, t, k, flat);
     }
 
     /// `orient4` of triangle `t` with point `p` (exact; `Negative` = `p` strictly beyond).
@@ -188,38 +252,41 @@ impl Triangulation {
         let Some(seen) = self.find_visible(p) else {
             return;
         };
-        self.epoch += 1;
-        let (visible_mark, hidden_mark) = (2 * self.epoch + 1, 2 * self.epoch);
-
         // The visible region is connected: a search from `seen` over visible triangles.
         self.visible.clear();
         self.horizon.clear();
         self.visible.push(seen);
-        self.marks[seen as usize] = visible_mark;
+        self.triangles[seen as usize].mark = VISIBLE;
+        self.prefetch_neighbors(seen);
         let mut next = 0;
         while next < self.visible.len() {
             let t = self.visible[next];
             next += 1;
             for k in 0..3 {
                 let u = self.triangles[t as usize].neighbors[k];
-                let mark = self.marks[u as usize];
-                if mark == visible_mark {
+                let mut mark = self.triangles[u as usize].mark;
+                if mark == VISIBLE {
                     continue;
                 }
-                if mark != hidden_mark {
-                    if self.side(u, p) == Sign::Negative {
-                        self.marks[u as usize] = visible_mark;
+                if mark == UNTESTED {
+                    mark = match self.side(u, p) {
+                        Sign::Negative => VISIBLE,
+                        Sign::Zero => ON_PLANE,
+                        Sign::Positive => BENEATH,
+                    };
+                    self.triangles[u as usize].mark = mark;
+                    if mark == VISIBLE {
                         self.visible.push(u);
+                        self.prefetch_neighbors(u);
                         continue;
                     }
-                    self.marks[u as usize] = hidden_mark;
                 }
                 let corners = self.triangles[t as usize].corners;
-                let back = (0..3)
-                    .find(|&j| self.triangles[u as usize].neighbors[j] == t)
-                    .expect("bug: neighbour relation is not symmetric");
+                // The new triangle on this edge needs the rows of its ends.
+                prefetch(self.row(corners[k]));
+                let back = self.triangles[t as usize].twin(k);
                 self.horizon
-                    .push((corners[k], corners[(k + 1) % 3], u, back));
+                    .push((corners[k], corners[(k + 1) % 3], u, back, mark == ON_PLANE));
             }
         }
 
@@ -229,23 +296,31 @@ impl Triangulation {
         }
 
         // One triangle (a, b, p) per horizon edge a -> b, glued to the kept triangle across
-        // the edge and to its two new neighbours.
+        // the edge (coplanar exactly when p is in the kept triangle's plane) and to its two new
+        // neighbours.
         self.created.clear();
         for h in 0..self.horizon.len() {
-            let (a, b, kept, back) = self.horizon[h];
+            let (a, b, kept, back, on_plane) = self.horizon[h];
             let t = self.allocate([a, b, p]);
-            self.triangles[t as usize].neighbors[0] = kept;
-            self.triangles[kept as usize].neighbors[back] = t;
+            self.glue(t, 0, kept, back, on_plane);
+            self.triangles[kept as usize].mark = UNTESTED;
             debug_assert_eq!(self.starting_at[a as usize], UNSET, "bug: pinched horizon");
             self.starting_at[a as usize] = t;
             self.created.push(t);
         }
-        for &t in &self.created {
+        // (a, b, p) and the next (b, c, p) are coplanar iff orient4(a, b, p, c) is zero; the
+        // filter alone proves most of them not.
+        for h in 0..self.created.len() {
+            let t = self.created[h];
             let b = self.triangles[t as usize].corners[1];
             let after = self.starting_at[b as usize];
             debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
-            self.triangles[t as usize].neighbors[1] = after;
-            self.triangles[after as usize].neighbors[2] = t;
+            let c = self.triangles[after as usize].corners[1];
+            let flat = self.triangles[t as usize]
+                .cache
+                .orient4_filter(self.row(c))
+                .is_none();
+            self.glue(t, 1, after, 2, flat);
         }
         for &t in &self.created {
             let a = self.triangles[t as usize].corners[0];
@@ -275,6 +350,7 @@ impl Triangulation {
             if filter == Some(Sign::Negative) {
                 return Some(t);
             }
+            self.prefetch_neighbors(t);
             let corners = self.triangles[t as usize].corners;
             let start = (splitmix64(&mut self.random) % 3) as usize;
             let mut moved = false;
@@ -285,11 +361,8 @@ impl Triangulation {
                 }
                 let (a, b) = (corners[k], corners[(k + 1) % 3]);
                 if self.reference.orient(self.row(a), self.row(b), self.row(p)) == Sign::Positive {
-                    let u = self.triangles[t as usize].neighbors[k];
-                    entered_by = (0..3)
-                        .find(|&j| self.triangles[u as usize].neighbors[j] == t)
-                        .expect("bug: neighbour relation is not symmetric");
-                    t = u;
+                    entered_by = self.triangles[t as usize].twin(k);
+                    t = self.triangles[t as usize].neighbors[k];
                     moved = true;
                     break;
                 }
@@ -308,10 +381,14 @@ impl Triangulation {
     fn facets(mut self, generators: Vec<u32>) -> FacetComplex {
         let slots = self.triangles.len();
         let live = |t: usize| self.triangles[t].corners[0] != DEAD;
-        // Union-find over triangles joined by coplanar neighbours; every edge is tested once,
-        // from its triangle with the smaller slot.
-        let mut parent: Vec<u32> = (0..slots as u32).collect();
+        // Union-find over triangles joined by coplanar neighbours, set up at the first join
+        // (empty: every triangle is its own root); every edge not proven non-coplanar is tested
+        // once, from its triangle with the smaller slot.
+        let mut parent: Vec<u32> = Vec::new();
         let root = |parent: &mut Vec<u32>, mut t: u32| {
+            if parent.is_empty() {
+                return t;
+            }
             while parent[t as usize] != t {
                 let up = parent[parent[t as usize] as usize];
                 parent[t as usize] = up;
@@ -323,7 +400,7 @@ impl Triangulation {
             let triangle = &self.triangles[t];
             for k in 0..3 {
                 let u = triangle.neighbors[k];
-                if (u as usize) < t {
+                if triangle.flat & (1 << k) == 0 || (u as usize) < t {
                     continue;
                 }
                 let (a, b) = (triangle.corners[k], triangle.corners[(k + 1) % 3]);
@@ -333,6 +410,9 @@ impl Triangulation {
                     .find(|&x| x != a && x != b)
                     .expect("bug: neighbour shares all corners");
                 if self.side(t as u32, far) == Sign::Zero {
+                    if parent.is_empty() {
+                        parent = (0..slots as u32).collect();
+                    }
                     let (rt, ru) = (root(&mut parent, t as u32), root(&mut parent, u));
                     parent[rt.max(ru) as usize] = rt.min(ru);
                 }
@@ -365,17 +445,17 @@ impl Triangulation {
                 complex.push_facet(&triangle.corners, &across);
                 continue;
             }
-            // The insertion marks are free now: MEMBER marks triangles already collected.
+            // Every live triangle is UNTESTED now: MEMBER marks triangles already collected.
             members.clear();
             members.push(first);
-            self.marks[first as usize] = MEMBER;
+            self.triangles[first as usize].mark = MEMBER;
             let mut next = 0;
             while next < members.len() {
                 let t = members[next];
                 next += 1;
                 for u in self.triangles[t as usize].neighbors {
-                    if facet_of[u as usize] == facet && self.marks[u as usize] != MEMBER {
-                        self.marks[u as usize] = MEMBER;
+                    if facet_of[u as usize] == facet && self.triangles[u as usize].mark != MEMBER {
+                        self.triangles[u as usize].mark = MEMBER;
                         members.push(u);
                     }
                 }
