@@ -80,10 +80,13 @@ pub(super) struct Element {
     exit_link: Option<u32>,
 }
 
+/// The largest generation a stamp holds (two bits of it are the side).
+const MAX_GENERATION: u32 = u32::MAX >> 2;
+
 /// Reusable buffers of the clip stages.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Scratch {
-    generation: u64,
+    generation: u32,
     cut: Vec<u32>,
     elements: Vec<Element>,
     links: Vec<[u32; 2]>,
@@ -100,6 +103,13 @@ impl Polytope {
         reference: &InteriorReference,
     ) -> Clip {
         scratch.generation += 1;
+        if scratch.generation > MAX_GENERATION {
+            // Marks of earlier generations could now be mistaken for current ones.
+            for vertex in &mut self.vertices {
+                vertex.stamp = 0;
+            }
+            scratch.generation = 1;
+        }
         let Some(seed) = self.find_cut_vertex(scratch.generation, rows, e, start, reference) else {
             return Clip::Missed;
         };
@@ -112,8 +122,8 @@ impl Polytope {
 
     /// The side of vertex `v`, computed once per generation and stamped.
     #[inline]
-    pub(super) fn side(&mut self, generation: u64, rows: &[Row], v: u32, e: u32) -> Side {
-        let stamp = self.stamp[v as usize];
+    pub(super) fn side(&mut self, generation: u32, rows: &[Row], v: u32, e: u32) -> Side {
+        let stamp = self.vertices[v as usize].stamp;
         if stamp >> 2 == generation {
             return match stamp & 3 {
                 1 => Side::Out,
@@ -122,16 +132,16 @@ impl Polytope {
             };
         }
         let side = self.side_uncached(rows, v, e);
-        self.stamp[v as usize] = generation << 2 | side as u64;
+        self.vertices[v as usize].stamp = generation << 2 | side as u32;
         side
     }
 
     /// The side of vertex `v` from three of its consecutive planes.
     pub(super) fn side_uncached(&self, rows: &[Row], v: u32, e: u32) -> Side {
-        let h0 = self.first[v as usize];
-        let h1 = self.next[h0 as usize];
-        let h2 = self.next[h1 as usize];
-        let row = |h: u32| &rows[self.start[h as usize] as usize];
+        let h0 = self.first(v);
+        let h1 = self.next(h0);
+        let h2 = self.next(h1);
+        let row = |h: u32| &rows[self.start(h) as usize];
         match orient4(row(h0), row(h1), row(h2), &rows[e as usize]) {
             Sign::Negative => Side::Out,
             Sign::Zero => Side::On,
@@ -147,7 +157,7 @@ impl Polytope {
     /// every move, so the walk cannot cycle.
     pub(super) fn find_cut_vertex(
         &mut self,
-        generation: u64,
+        generation: u32,
         rows: &[Row],
         e: u32,
         start: u32,
@@ -160,7 +170,7 @@ impl Polytope {
                 return Some(v);
             }
             for h in self.half_edges(v) {
-                let a = &rows[self.start[h as usize] as usize];
+                let a = &rows[self.start(h) as usize];
                 let b = &rows[self.end(h) as usize];
                 if reference.orient(a, b, target) == Sign::Positive {
                     v = self.across(h);
@@ -181,16 +191,16 @@ impl Polytope {
         while i < scratch.cut.len() {
             let v = scratch.cut[i];
             i += 1;
-            let mut h = self.first[v as usize];
+            let mut h = self.first(v);
             loop {
                 let w = self.across(h);
-                if self.stamp[w as usize] >> 2 != generation
+                if self.vertices[w as usize].stamp >> 2 != generation
                     && self.side(generation, rows, w, e) == Side::Out
                 {
                     scratch.cut.push(w);
                 }
-                h = self.next[h as usize];
-                if h == self.first[v as usize] {
+                h = self.next(h);
+                if h == self.first(v) {
                     break;
                 }
             }
@@ -210,7 +220,7 @@ impl Polytope {
                 break;
             }
             assert!(
-                scratch.elements.len() <= self.first.len(),
+                scratch.elements.len() <= self.vertices.len(),
                 "bug: the boundary walk of a new face does not close"
             );
             entry = following;
@@ -222,14 +232,14 @@ impl Polytope {
     /// half-edges towards `In` neighbours.
     fn first_boundary_entry(
         &mut self,
-        generation: u64,
+        generation: u32,
         rows: &[Row],
         e: u32,
         cut: &[u32],
     ) -> Entry {
         let mut on = None;
         for &v in cut {
-            let first = self.first[v as usize];
+            let first = self.first(v);
             let mut h = first;
             loop {
                 let w = self.across(h);
@@ -238,14 +248,14 @@ impl Polytope {
                     Side::In => return Entry::New { h },
                     Side::On => on = Some(w),
                 }
-                h = self.next[h as usize];
+                h = self.next(h);
                 if h == first {
                     break;
                 }
             }
         }
         let vertex = on.expect("bug: a cut set with no kept neighbour");
-        let first = self.first[vertex as usize];
+        let first = self.first(vertex);
         let mut previous_in = {
             let last = self.half_edges(vertex).last().expect("bug: an empty cycle");
             self.side(generation, rows, self.across(last), e) == Side::In
@@ -260,7 +270,7 @@ impl Polytope {
                 };
             }
             previous_in = is_in;
-            h = self.next[h as usize];
+            h = self.next(h);
             assert_ne!(h, first, "bug: an On vertex with no In neighbour");
         }
     }
@@ -268,7 +278,7 @@ impl Polytope {
     /// The boundary vertex reached by `entry`, and the entry of the one after it.
     fn boundary_element(
         &mut self,
-        generation: u64,
+        generation: u32,
         rows: &[Row],
         e: u32,
         entry: Entry,
@@ -282,7 +292,7 @@ impl Polytope {
                     exit: self.end(h),
                     exit_link: None,
                 };
-                let following = self.walk_cut_face(generation, rows, e, self.next[h as usize]);
+                let following = self.walk_cut_face(generation, rows, e, self.next(h));
                 (element, following)
             }
             Entry::On { vertex, kept_first } => {
@@ -292,29 +302,29 @@ impl Polytope {
                 );
                 let mut kept_last = kept_first;
                 loop {
-                    let following = self.next[kept_last as usize];
+                    let following = self.next(kept_last);
                     if self.side(generation, rows, self.across(following), e) != Side::In {
                         break;
                     }
                     kept_last = following;
                 }
-                let out = self.next[kept_last as usize];
+                let out = self.next(kept_last);
                 let neighbour = self.across(out);
                 let on_link = self.side(generation, rows, neighbour, e) == Side::On;
                 let element = Element {
                     vertex: Some(vertex),
                     kept_first,
                     kept_last,
-                    exit: self.start[out as usize],
+                    exit: self.start(out),
                     exit_link: on_link.then_some(out),
                 };
                 let following = if on_link {
                     Entry::On {
                         vertex: neighbour,
-                        kept_first: self.next[(out ^ 1) as usize],
+                        kept_first: self.next(out ^ 1),
                     }
                 } else {
-                    self.walk_cut_face(generation, rows, e, self.next[(out ^ 1) as usize])
+                    self.walk_cut_face(generation, rows, e, self.next(out ^ 1))
                 };
                 (element, following)
             }
@@ -324,16 +334,16 @@ impl Polytope {
     /// From half-edge `h` of an `Out` vertex, starting at plane `g`, walk along face `g`
     /// through `Out` vertices to the next boundary vertex of the new face (the other end of
     /// the new edge on `g` and `e`).
-    fn walk_cut_face(&mut self, generation: u64, rows: &[Row], e: u32, mut h: u32) -> Entry {
+    fn walk_cut_face(&mut self, generation: u32, rows: &[Row], e: u32, mut h: u32) -> Entry {
         loop {
             let w = self.across(h);
             match self.side(generation, rows, w, e) {
-                Side::Out => h = self.next[(h ^ 1) as usize],
+                Side::Out => h = self.next(h ^ 1),
                 Side::In => return Entry::New { h },
                 Side::On => {
                     return Entry::On {
                         vertex: w,
-                        kept_first: self.next[(h ^ 1) as usize],
+                        kept_first: self.next(h ^ 1),
                     }
                 }
             }
@@ -345,26 +355,26 @@ impl Polytope {
     /// vertices become the kept half-edges of new vertices.)
     fn release_cut(&mut self, scratch: &Scratch) {
         let generation = scratch.generation;
-        let side_of = |stamp: u64| {
+        let side_of = |stamp: u32| {
             debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");
             stamp & 3
         };
         for &v in &scratch.cut {
-            let first = self.first[v as usize];
+            let first = self.first(v);
             let mut h = first;
             loop {
                 let w = self.across(h);
-                match side_of(self.stamp[w as usize]) {
+                match side_of(self.vertices[w as usize].stamp) {
                     1 if h & 1 == 0 => self.free_pairs.push(h),
                     2 => self.free_pairs.push(h & !1),
                     _ => {}
                 }
-                h = self.next[h as usize];
+                h = self.next(h);
                 if h == first {
                     break;
                 }
             }
-            self.first[v as usize] = super::polytope::FREE;
+            self.vertices[v as usize].first = super::polytope::FREE;
             self.free_vertices.push(v);
         }
     }
@@ -380,8 +390,8 @@ impl Polytope {
                 Some(h) => h,
                 None => self.alloc_pair(),
             };
-            self.start[out as usize] = element.exit;
-            self.start[(out ^ 1) as usize] = e;
+            self.edges[out as usize].start = element.exit;
+            self.edges[(out ^ 1) as usize].start = e;
             scratch.links.push([out, out ^ 1]);
         }
         let mut any = 0;
@@ -393,16 +403,16 @@ impl Polytope {
                 Some(v) => v,
                 None => {
                     let v = self.alloc_vertex();
-                    self.vertex[element.kept_first as usize] = v;
+                    self.edges[element.kept_first as usize].vertex = v;
                     v
                 }
             };
-            self.vertex[out as usize] = v;
-            self.vertex[into as usize] = v;
-            self.next[element.kept_last as usize] = out;
-            self.next[out as usize] = into;
-            self.next[into as usize] = element.kept_first;
-            self.first[v as usize] = element.kept_first;
+            self.edges[out as usize].vertex = v;
+            self.edges[into as usize].vertex = v;
+            self.edges[element.kept_last as usize].next = out;
+            self.edges[out as usize].next = into;
+            self.edges[into as usize].next = element.kept_first;
+            self.vertices[v as usize].first = element.kept_first;
             any = v;
         }
         any

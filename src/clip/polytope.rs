@@ -6,6 +6,9 @@
 //! `j` of the vertex is the polytope edge that leaves it between faces `f_j` and `f_{j+1}`
 //! (in the dual: the hull edge from corner `f_j` to corner `f_{j+1}`).
 //!
+//! Below, `start[h]`, `next[h]` and `vertex[h]` are the fields of half-edge record `edges[h]`,
+//! `first[v]` that of vertex record `vertices[v]`.
+//!
 //! Invariants (checked by [`Polytope::check`] in tests):
 //! - the twin of half-edge `h` is `h ^ 1`: the same polytope edge seen from its other end;
 //! - `vertex[next[h]] == vertex[h]`, and following `next` from `first[v]` runs once around the
@@ -26,20 +29,35 @@ pub(super) const FREE: u32 = u32::MAX;
 
 /// A convex polytope given by its vertices, each the ccw cycle of its planes (plane ids are row
 /// indices of the caller's rows), with twin half-edges by `index ^ 1`.
+///
+/// Half-edges and vertices are arrays of records, so that the few fields a clip reads of one
+/// half-edge (or one vertex) share a cache line.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Polytope {
-    /// Plane at which half-edge `h` starts in its vertex's cycle.
-    pub(super) start: Vec<u32>,
-    /// The next half-edge counter-clockwise around the same vertex.
-    pub(super) next: Vec<u32>,
-    /// The vertex that owns half-edge `h`.
-    pub(super) vertex: Vec<u32>,
-    /// One half-edge of every vertex slot, or [`FREE`].
-    pub(super) first: Vec<u32>,
+    pub(super) edges: Vec<HalfEdge>,
+    pub(super) vertices: Vec<Vertex>,
     pub(super) free_vertices: Vec<u32>,
     pub(super) free_pairs: Vec<u32>,
-    /// Per-vertex `generation << 2 | side` marks of the clip in progress (see `clipping.rs`).
-    pub(super) stamp: Vec<u64>,
+}
+
+/// One half-edge.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct HalfEdge {
+    /// The plane at which the half-edge starts in its vertex's cycle.
+    pub(super) start: u32,
+    /// The next half-edge counter-clockwise around the same vertex.
+    pub(super) next: u32,
+    /// The vertex that owns the half-edge.
+    pub(super) vertex: u32,
+}
+
+/// One vertex slot.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Vertex {
+    /// One half-edge of the vertex, or [`FREE`].
+    pub(super) first: u32,
+    /// The `generation << 2 | side` mark of the clip in progress (see `clipping.rs`).
+    pub(super) stamp: u32,
 }
 
 impl Polytope {
@@ -67,14 +85,14 @@ impl Polytope {
                         h
                     }
                 };
-                polytope.start[h as usize] = a;
-                polytope.vertex[h as usize] = v;
+                polytope.edges[h as usize].start = a;
+                polytope.edges[h as usize].vertex = v;
                 halves.push(h);
             }
             for j in 0..halves.len() {
-                polytope.next[halves[j] as usize] = halves[(j + 1) % halves.len()];
+                polytope.edges[halves[j] as usize].next = halves[(j + 1) % halves.len()];
             }
-            polytope.first[v as usize] = halves[0];
+            polytope.vertices[v as usize].first = halves[0];
         }
         assert!(waiting.is_empty(), "bug: polytope cycles do not close up");
         polytope
@@ -85,11 +103,9 @@ impl Polytope {
         if let Some(h) = self.free_pairs.pop() {
             return h;
         }
-        let h = self.start.len() as u32;
+        let h = self.edges.len() as u32;
         assert!(h < u32::MAX - 2, "bug: more half-edges than u32 indices");
-        self.start.extend([0, 0]);
-        self.next.extend([0, 0]);
-        self.vertex.extend([0, 0]);
+        self.edges.extend([HalfEdge::default(); 2]);
         h
     }
 
@@ -98,59 +114,83 @@ impl Polytope {
         let v = match self.free_vertices.pop() {
             Some(v) => v,
             None => {
-                self.first.push(FREE);
-                self.stamp.push(0);
-                (self.first.len() - 1) as u32
+                assert!(
+                    self.vertices.len() < FREE as usize,
+                    "bug: more vertices than u32 indices"
+                );
+                self.vertices.push(Vertex {
+                    first: FREE,
+                    stamp: 0,
+                });
+                (self.vertices.len() - 1) as u32
             }
         };
-        self.stamp[v as usize] = 0;
+        self.vertices[v as usize].stamp = 0;
         v
     }
 
     /// The half-edges of vertex `v`, counter-clockwise from `first[v]`.
     pub(super) fn half_edges(&self, v: u32) -> HalfEdges<'_> {
-        let first = self.first[v as usize];
+        let first = self.vertices[v as usize].first;
         debug_assert_ne!(first, FREE, "bug: walking a free vertex");
         HalfEdges {
-            next: &self.next,
+            edges: &self.edges,
             first,
             current: Some(first),
         }
     }
 
+    /// The plane at which half-edge `h` starts.
+    #[inline]
+    pub(super) fn start(&self, h: u32) -> u32 {
+        self.edges[h as usize].start
+    }
+
+    /// The half-edge after `h` around its vertex.
+    #[inline]
+    pub(super) fn next(&self, h: u32) -> u32 {
+        self.edges[h as usize].next
+    }
+
+    /// One half-edge of vertex `v`.
+    #[inline]
+    pub(super) fn first(&self, v: u32) -> u32 {
+        self.vertices[v as usize].first
+    }
+
     /// The plane at the end of half-edge `h` (the face after the edge at its vertex).
     #[inline]
     pub(super) fn end(&self, h: u32) -> u32 {
-        self.start[(h ^ 1) as usize]
+        self.edges[(h ^ 1) as usize].start
     }
 
     /// The vertex at the other end of half-edge `h`.
     #[inline]
     pub(super) fn across(&self, h: u32) -> u32 {
-        self.vertex[(h ^ 1) as usize]
+        self.edges[(h ^ 1) as usize].vertex
     }
 
     /// Whether vertex slot `v` holds a vertex.
     pub(super) fn is_alive(&self, v: u32) -> bool {
-        self.first[v as usize] != FREE
+        self.first(v) != FREE
     }
 
     /// The vertex slots in use.
     pub(super) fn alive(&self) -> impl Iterator<Item = u32> + '_ {
-        (0..self.first.len() as u32).filter(|&v| self.is_alive(v))
+        (0..self.vertices.len() as u32).filter(|&v| self.is_alive(v))
     }
 
     /// The planes of vertex `v`, counter-clockwise seen from outside.
     #[cfg(test)]
     pub(super) fn planes_of(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
-        self.half_edges(v).map(|h| self.start[h as usize])
+        self.half_edges(v).map(|h| self.start(h))
     }
 
     /// The vertices as facets of the dual hull, renumbered compactly in slot order: facet
     /// corners are the vertex's planes (same ccw order), `across[j]` the vertex at the other
     /// end of the edge on planes `j` and `j + 1`. Plane `p` is generator `generators[p]`.
     pub(super) fn to_facet_complex(&self, generators: Vec<u32>) -> FacetComplex {
-        let mut index = vec![FREE; self.first.len()];
+        let mut index = vec![FREE; self.vertices.len()];
         let mut count = 0u32;
         for v in self.alive() {
             index[v as usize] = count;
@@ -158,12 +198,12 @@ impl Polytope {
         }
         let mut complex = FacetComplex::new(generators);
         complex.offsets.reserve(count as usize);
-        let half_edges = self.start.len() - 2 * self.free_pairs.len();
+        let half_edges = self.edges.len() - 2 * self.free_pairs.len();
         complex.corners.reserve(half_edges);
         complex.across.reserve(half_edges);
         for v in self.alive() {
             for h in self.half_edges(v) {
-                complex.corners.push(self.start[h as usize]);
+                complex.corners.push(self.start(h));
                 complex.across.push(index[self.across(h) as usize]);
             }
             complex.offsets.push(complex.corners.len() as u32);
@@ -175,26 +215,26 @@ impl Polytope {
     #[cfg(test)]
     pub(super) fn check(&self) -> Vec<String> {
         let mut problems = Vec::new();
-        let mut used = vec![false; self.start.len()];
+        let mut used = vec![false; self.edges.len()];
         for v in self.alive() {
             let mut degree = 0;
             for h in self.half_edges(v) {
                 degree += 1;
-                if degree > self.start.len() {
+                if degree > self.edges.len() {
                     problems.push(format!("vertex {v}: its cycle does not close"));
                     return problems;
                 }
                 used[h as usize] = true;
-                if self.vertex[h as usize] != v {
+                if self.edges[h as usize].vertex != v {
                     problems.push(format!("half-edge {h} in the cycle of {v} names another"));
                 }
-                let twin = (h ^ 1) as usize;
-                if self.start[twin] != self.start[self.next[h as usize] as usize]
-                    || self.start[self.next[twin] as usize] != self.start[h as usize]
+                let twin = h ^ 1;
+                if self.start(twin) != self.start(self.next(h))
+                    || self.start(self.next(twin)) != self.start(h)
                 {
                     problems.push(format!("half-edge {h}: faces disagree with its twin"));
                 }
-                if self.vertex[twin] == v {
+                if self.across(h) == v {
                     problems.push(format!("half-edge {h}: a loop at vertex {v}"));
                 }
             }
@@ -202,7 +242,7 @@ impl Polytope {
                 problems.push(format!("vertex {v} has degree {degree}"));
             }
         }
-        for h in 0..self.start.len() {
+        for h in 0..self.edges.len() {
             let free = self.free_pairs.contains(&((h as u32) & !1));
             if used[h] == free {
                 problems.push(format!("half-edge {h}: used {} but free {free}", used[h]));
@@ -217,7 +257,7 @@ impl Polytope {
 
 /// Iterator over the half-edges of one vertex.
 pub(super) struct HalfEdges<'a> {
-    next: &'a [u32],
+    edges: &'a [HalfEdge],
     first: u32,
     current: Option<u32>,
 }
@@ -228,7 +268,7 @@ impl Iterator for HalfEdges<'_> {
     #[inline]
     fn next(&mut self) -> Option<u32> {
         let h = self.current?;
-        let following = self.next[h as usize];
+        let following = self.edges[h as usize].next;
         self.current = (following != self.first).then_some(following);
         Some(h)
     }

@@ -283,7 +283,7 @@ fn ascent_decisions_match_floating_point() {
                 if change.abs() < 1e-9 {
                     continue;
                 }
-                let a = &rows[polytope.start[h as usize] as usize];
+                let a = &rows[polytope.start(h) as usize];
                 let b = &rows[polytope.end(h) as usize];
                 let expected = if change > 0.0 {
                     Sign::Positive
