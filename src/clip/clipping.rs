@@ -138,11 +138,8 @@ impl Polytope {
 
     /// The side of vertex `v` from three of its consecutive planes.
     pub(super) fn side_uncached(&self, rows: &[Row], v: u32, e: u32) -> Side {
-        let h0 = self.first(v);
-        let h1 = self.next(h0);
-        let h2 = self.next(h1);
-        let row = |h: u32| &rows[self.start(h) as usize];
-        match orient4(row(h0), row(h1), row(h2), &rows[e as usize]) {
+        let [a, b, c] = self.vertices[v as usize].planes.map(|p| &rows[p as usize]);
+        match orient4(a, b, c, &rows[e as usize]) {
             Sign::Negative => Side::Out,
             Sign::Zero => Side::On,
             Sign::Positive => Side::In,
@@ -402,7 +399,8 @@ impl Polytope {
             let v = match element.vertex {
                 Some(v) => v,
                 None => {
-                    let v = self.alloc_vertex();
+                    // Its cycle will be kept_first, out, into: planes start, exit and e.
+                    let v = self.alloc_vertex([self.start(element.kept_first), element.exit, e]);
                     self.edges[element.kept_first as usize].vertex = v;
                     v
                 }
@@ -413,6 +411,10 @@ impl Polytope {
             self.edges[out as usize].next = into;
             self.edges[into as usize].next = element.kept_first;
             self.vertices[v as usize].first = element.kept_first;
+            if element.vertex.is_some() {
+                // The cycle of an On vertex changed: kept_last, out, into are consecutive.
+                self.vertices[v as usize].planes = [self.start(element.kept_last), element.exit, e];
+            }
             any = v;
         }
         any

@@ -18,6 +18,8 @@
 //! - no three consecutive planes of a cycle share a line (no face has a zero angle at a vertex,
 //!   no edge has zero length), and every plane through a vertex that bounds the polytope is in
 //!   the vertex's cycle;
+//! - `planes[v]` of vertex record `vertices[v]` are three consecutive planes of its cycle (the
+//!   side tests read them; any three consecutive planes give the same sign);
 //! - free vertex slots have `first == FREE` and are listed in `free_vertices`; free half-edge
 //!   pairs are listed by their even index in `free_pairs` and are referenced by nothing.
 
@@ -54,6 +56,8 @@ pub(super) struct HalfEdge {
 /// One vertex slot.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Vertex {
+    /// Three consecutive planes of the cycle, so that a side test reads no half-edge.
+    pub(super) planes: [u32; 3],
     /// One half-edge of the vertex, or [`FREE`].
     pub(super) first: u32,
     /// The `generation << 2 | side` mark of the clip in progress (see `clipping.rs`).
@@ -73,7 +77,7 @@ impl Polytope {
                 cycle.len() >= 3,
                 "bug: a polytope vertex on fewer than 3 planes"
             );
-            let v = polytope.alloc_vertex();
+            let v = polytope.alloc_vertex([cycle[0], cycle[1], cycle[2]]);
             halves.clear();
             for j in 0..cycle.len() {
                 let (a, b) = (cycle[j], cycle[(j + 1) % cycle.len()]);
@@ -109,24 +113,28 @@ impl Polytope {
         h
     }
 
-    /// A free vertex slot, recycled when possible; its mark is cleared.
-    pub(super) fn alloc_vertex(&mut self) -> u32 {
-        let v = match self.free_vertices.pop() {
-            Some(v) => v,
+    /// A free vertex slot, recycled when possible, for a vertex with the consecutive planes
+    /// `planes`; its mark is cleared.
+    pub(super) fn alloc_vertex(&mut self, planes: [u32; 3]) -> u32 {
+        let vertex = Vertex {
+            planes,
+            first: FREE,
+            stamp: 0,
+        };
+        match self.free_vertices.pop() {
+            Some(v) => {
+                self.vertices[v as usize] = vertex;
+                v
+            }
             None => {
                 assert!(
                     self.vertices.len() < FREE as usize,
                     "bug: more vertices than u32 indices"
                 );
-                self.vertices.push(Vertex {
-                    first: FREE,
-                    stamp: 0,
-                });
+                self.vertices.push(vertex);
                 (self.vertices.len() - 1) as u32
             }
-        };
-        self.vertices[v as usize].stamp = 0;
-        v
+        }
     }
 
     /// The half-edges of vertex `v`, counter-clockwise from `first[v]`.
@@ -240,6 +248,12 @@ impl Polytope {
             }
             if degree < 3 {
                 problems.push(format!("vertex {v} has degree {degree}"));
+            }
+            let cycle: Vec<u32> = self.planes_of(v).collect();
+            let planes = self.vertices[v as usize].planes;
+            if !(0..cycle.len()).any(|j| (0..3).all(|k| cycle[(j + k) % cycle.len()] == planes[k]))
+            {
+                problems.push(format!("vertex {v}: planes {planes:?} not consecutive"));
             }
         }
         for h in 0..self.edges.len() {
