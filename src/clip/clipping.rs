@@ -151,7 +151,8 @@ impl Polytope {
     ///
     /// Along the edge of half-edge `h` (planes `a = start[h]`, `b = end(h)`) `f` increases
     /// strictly iff `reference.orient(h_a, h_b, h_e)` is `Positive`. `f` increases strictly at
-    /// every move, so the walk cannot cycle.
+    /// every move, so the walk cannot cycle. The edge just walked decreases `f` seen from its
+    /// far end (the sign is antisymmetric in `a, b`), so it is not tested again.
     pub(super) fn find_cut_vertex(
         &mut self,
         generation: u32,
@@ -162,15 +163,21 @@ impl Polytope {
     ) -> Option<u32> {
         let target = &rows[e as usize];
         let mut v = start;
+        // The half-edge of `v` back along the last move, if any.
+        let mut back = None;
         'walk: loop {
             if self.side(generation, rows, v, e) == Side::Out {
                 return Some(v);
             }
             for h in self.half_edges(v) {
+                if back == Some(h) {
+                    continue;
+                }
                 let a = &rows[self.start(h) as usize];
                 let b = &rows[self.end(h) as usize];
                 if reference.orient(a, b, target) == Sign::Positive {
                     v = self.across(h);
+                    back = Some(h ^ 1);
                     continue 'walk;
                 }
             }
