@@ -195,26 +195,65 @@ impl Polytope {
     }
 
     /// The vertices as facets of the dual hull, renumbered compactly in slot order: facet
-    /// corners are the vertex's planes (same ccw order), `across[j]` the vertex at the other
-    /// end of the edge on planes `j` and `j + 1`. Plane `p` is generator `generators[p]`.
+    /// corners are the vertex's planes (same ccw order, from `first[v]`), `across[j]` the vertex
+    /// at the other end of the edge on planes `j` and `j + 1`. Plane `p` is generator
+    /// `generators[p]`.
+    ///
+    /// The degrees come from one sequential pass over the half-edge pairs, so every facet's
+    /// place in the output is known before its cycle is walked; [`LANES`] cycles are then
+    /// walked side by side, so that their cache misses overlap instead of queueing.
     pub(super) fn to_facet_complex(&self, generators: Vec<u32>) -> FacetComplex {
-        let mut index = vec![FREE; self.vertices.len()];
-        let mut count = 0u32;
-        for v in self.alive() {
-            index[v as usize] = count;
-            count += 1;
+        // Compact ids of the vertex slots: the identity when no slot is free.
+        let index = (!self.free_vertices.is_empty()).then(|| {
+            let mut index = vec![FREE; self.vertices.len()];
+            for (f, v) in self.alive().enumerate() {
+                index[v as usize] = f as u32;
+            }
+            index
+        });
+        let compact = |v: u32| index.as_ref().map_or(v, |index| index[v as usize]);
+        let mut free_pair = vec![false; self.edges.len() / 2];
+        for &h in &self.free_pairs {
+            free_pair[h as usize / 2] = true;
+        }
+        let mut degree = vec![0u32; self.vertices.len()];
+        for (pair, halves) in self.edges.chunks_exact(2).enumerate() {
+            if !free_pair[pair] {
+                degree[halves[0].vertex as usize] += 1;
+                degree[halves[1].vertex as usize] += 1;
+            }
         }
         let mut complex = FacetComplex::new(generators);
-        complex.offsets.reserve(count as usize);
-        let half_edges = self.edges.len() - 2 * self.free_pairs.len();
-        complex.corners.reserve(half_edges);
-        complex.across.reserve(half_edges);
+        let mut total = 0;
         for v in self.alive() {
-            for h in self.half_edges(v) {
-                complex.corners.push(self.start(h));
-                complex.across.push(index[self.across(h) as usize]);
+            total += degree[v as usize];
+            complex.offsets.push(total);
+        }
+        complex.corners = vec![0; total as usize];
+        complex.across = vec![0; total as usize];
+        let mut facets = self.alive().zip(complex.offsets.iter().copied());
+        let mut lanes = [Lane::IDLE; LANES];
+        for lane in &mut lanes {
+            *lane = facets
+                .next()
+                .map_or(Lane::IDLE, |(v, at)| Lane::at(self.first(v), at));
+        }
+        while lanes.iter().any(|lane| lane.h != FREE) {
+            for lane in &mut lanes {
+                if lane.h == FREE {
+                    continue;
+                }
+                let edge = self.edges[lane.h as usize];
+                complex.corners[lane.at as usize] = edge.start;
+                complex.across[lane.at as usize] = compact(self.across(lane.h));
+                lane.at += 1;
+                lane.h = edge.next;
+                if lane.h == lane.first {
+                    *lane = facets
+                        .next()
+                        .map_or(Lane::IDLE, |(v, at)| Lane::at(self.first(v), at));
+                }
             }
-            complex.offsets.push(complex.corners.len() as u32);
         }
         complex
     }
@@ -266,6 +305,35 @@ impl Polytope {
             }
         }
         problems
+    }
+}
+
+/// Number of vertex cycles [`Polytope::to_facet_complex`] walks side by side.
+const LANES: usize = 16;
+
+/// One cycle walk of [`Polytope::to_facet_complex`]: at half-edge `h` of the cycle that starts
+/// at `first`, writing output entry `at`; `h == FREE` when idle.
+#[derive(Clone, Copy)]
+struct Lane {
+    first: u32,
+    h: u32,
+    at: u32,
+}
+
+impl Lane {
+    const IDLE: Lane = Lane {
+        first: FREE,
+        h: FREE,
+        at: 0,
+    };
+
+    /// The walk of the cycle from `first`, written from entry `at` on.
+    fn at(first: u32, at: u32) -> Lane {
+        Lane {
+            first,
+            h: first,
+            at,
+        }
     }
 }
 
