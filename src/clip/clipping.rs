@@ -11,11 +11,13 @@
 //!    cuts nothing.
 //! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
 //!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
+//!    On the way it lists the half-edge pairs the clip frees (the free list is not read again
+//!    before stage 5) and finds where the walk of stage 3 starts, so the cut set is scanned
+//!    once.
 //! 3. [`Polytope::trace_new_face`]: a walk around the boundary of the new face `e`. Its
 //!    vertices are the `On` vertices (every one of them lies on that boundary and has an `Out`
 //!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex.
-//! 4. [`Polytope::release_cut`]: the `Out` vertices and the half-edges no longer used go back
-//!    to the free lists.
+//! 4. [`Polytope::release_cut`]: the `Out` vertices go back to the free list.
 //! 5. [`Polytope::stitch`]: every boundary vertex keeps its run of half-edges towards `In`
 //!    neighbours and gains two half-edges on face `e`, linked to its neighbours along the
 //!    boundary. At an `On` vertex this drops every face whose angle lies on the cut side
@@ -113,8 +115,8 @@ impl Polytope {
         let Some(seed) = self.find_cut_vertex(scratch.generation, rows, e, start, reference) else {
             return Clip::Missed;
         };
-        self.classify_cut(scratch, rows, e, seed);
-        self.trace_new_face(scratch, rows, e);
+        let first_entry = self.classify_cut(scratch, rows, e, seed);
+        self.trace_new_face(scratch, rows, e, first_entry);
         self.release_cut(scratch);
         let vertex = self.stitch(scratch, e);
         Clip::Cut { vertex }
@@ -186,36 +188,65 @@ impl Polytope {
     }
 
     /// Stage 2: `scratch.cut` = every `Out` vertex (breadth-first from `seed`); every
-    /// neighbour of an `Out` vertex gets its side stamped.
-    fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) {
+    /// neighbour of an `Out` vertex gets its side stamped. Every half-edge pair with no kept
+    /// use goes to the free list: pairs inside the cut set (once, from the even half-edge) and
+    /// pairs from the cut set to `On` vertices (pairs towards `In` vertices become the kept
+    /// half-edges of new vertices). Returns the first boundary entry of the new face: the
+    /// first cut edge (in scan order) that leads to an `In` vertex, else the last `On`
+    /// neighbour met (see [`Polytope::on_entry`]).
+    fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) -> Entry {
         let generation = scratch.generation;
         scratch.cut.clear();
         scratch.cut.push(seed);
+        let (mut first_in, mut last_on) = (None, None);
         let mut i = 0;
         while i < scratch.cut.len() {
             let v = scratch.cut[i];
             i += 1;
-            let mut h = self.first(v);
+            let first = self.first(v);
+            let mut h = first;
             loop {
                 let w = self.across(h);
-                if self.vertices[w as usize].stamp >> 2 != generation
-                    && self.side(generation, rows, w, e) == Side::Out
-                {
-                    scratch.cut.push(w);
+                let known = self.vertices[w as usize].stamp >> 2 == generation;
+                match self.side(generation, rows, w, e) {
+                    Side::Out => {
+                        if !known {
+                            scratch.cut.push(w);
+                        }
+                        if h & 1 == 0 {
+                            self.free_pairs.push(h);
+                        }
+                    }
+                    Side::On => {
+                        self.free_pairs.push(h & !1);
+                        last_on = Some(w);
+                    }
+                    Side::In => {
+                        first_in.get_or_insert(h);
+                    }
                 }
                 h = self.next(h);
-                if h == self.first(v) {
+                if h == first {
                     break;
                 }
             }
         }
+        match first_in {
+            Some(h) => Entry::New { h },
+            None => self.on_entry(
+                generation,
+                rows,
+                e,
+                last_on.expect("bug: a cut set with no kept neighbour"),
+            ),
+        }
     }
 
-    /// Stage 3: `scratch.elements` = the vertices of the new face's boundary, in order.
-    fn trace_new_face(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32) {
+    /// Stage 3: `scratch.elements` = the vertices of the new face's boundary, in order from
+    /// `first_entry`.
+    fn trace_new_face(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, first_entry: Entry) {
         let generation = scratch.generation;
         scratch.elements.clear();
-        let first_entry = self.first_boundary_entry(generation, rows, e, &scratch.cut);
         let mut entry = first_entry;
         loop {
             let (element, following) = self.boundary_element(generation, rows, e, entry);
@@ -231,34 +262,9 @@ impl Polytope {
         }
     }
 
-    /// A boundary vertex of the new face next to the cut set: a new vertex if some cut edge
-    /// leads to an `In` vertex, else an `On` neighbour entered at the start of its run of
+    /// The `On` neighbour `vertex` of the cut set, entered at the start of its run of
     /// half-edges towards `In` neighbours.
-    fn first_boundary_entry(
-        &mut self,
-        generation: u32,
-        rows: &[Row],
-        e: u32,
-        cut: &[u32],
-    ) -> Entry {
-        let mut on = None;
-        for &v in cut {
-            let first = self.first(v);
-            let mut h = first;
-            loop {
-                let w = self.across(h);
-                match self.side(generation, rows, w, e) {
-                    Side::Out => {}
-                    Side::In => return Entry::New { h },
-                    Side::On => on = Some(w),
-                }
-                h = self.next(h);
-                if h == first {
-                    break;
-                }
-            }
-        }
-        let vertex = on.expect("bug: a cut set with no kept neighbour");
+    fn on_entry(&mut self, generation: u32, rows: &[Row], e: u32, vertex: u32) -> Entry {
         let first = self.first(vertex);
         let mut previous_in = {
             let last = self.half_edges(vertex).last().expect("bug: an empty cycle");
@@ -354,30 +360,9 @@ impl Polytope {
         }
     }
 
-    /// Stage 4: free the `Out` vertices and every half-edge pair with no kept use: pairs
-    /// inside the cut set and pairs from the cut set to `On` vertices. (Pairs towards `In`
-    /// vertices become the kept half-edges of new vertices.)
+    /// Stage 4: free the `Out` vertices (their half-edge pairs were listed in stage 2).
     fn release_cut(&mut self, scratch: &Scratch) {
-        let generation = scratch.generation;
-        let side_of = |stamp: u32| {
-            debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");
-            stamp & 3
-        };
         for &v in &scratch.cut {
-            let first = self.first(v);
-            let mut h = first;
-            loop {
-                let w = self.across(h);
-                match side_of(self.vertices[w as usize].stamp) {
-                    1 if h & 1 == 0 => self.free_pairs.push(h),
-                    2 => self.free_pairs.push(h & !1),
-                    _ => {}
-                }
-                h = self.next(h);
-                if h == first {
-                    break;
-                }
-            }
             self.vertices[v as usize].first = super::polytope::FREE;
             self.free_vertices.push(v);
         }
