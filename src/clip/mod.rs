@@ -98,6 +98,7 @@ fn clip_all(rows: &[Row], order: &[u32], simplex: [u32; 4]) -> Polytope {
     let row = |i: u32| rows[i as usize];
     let reference = InteriorReference::new(simplex.map(row));
     let mut polytope = Polytope::from_cycles(&tetrahedron_cycles(rows, simplex));
+    polytope.reserve(order.len());
     let mut scratch = Scratch::default();
     let mut hint = 0;
     for &e in order {

@@ -102,6 +102,16 @@ impl Polytope {
         polytope
     }
 
+    /// Room for the clips of `planes` planes without moving the arrays: a polytope with `f`
+    /// faces has at most `2f - 4` vertices and `6f - 12` half-edges, and slots are only added
+    /// when none is free (pages reserved but never written cost nothing).
+    pub(super) fn reserve(&mut self, planes: usize) {
+        self.vertices
+            .reserve((2 * planes).saturating_sub(self.vertices.len()));
+        self.edges
+            .reserve((6 * planes).saturating_sub(self.edges.len()));
+    }
+
     /// A free half-edge pair (its even index), recycled when possible.
     pub(super) fn alloc_pair(&mut self) -> u32 {
         if let Some(h) = self.free_pairs.pop() {
