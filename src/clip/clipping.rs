@@ -39,6 +39,18 @@ pub(super) enum Side {
     In = 3,
 }
 
+impl Side {
+    /// The side recorded in a stamp of the current generation.
+    #[inline]
+    fn from_stamp(stamp: u32) -> Side {
+        match stamp & 3 {
+            1 => Side::Out,
+            2 => Side::On,
+            _ => Side::In,
+        }
+    }
+}
+
 /// What one clip did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Clip {
@@ -127,11 +139,7 @@ impl Polytope {
     pub(super) fn side(&mut self, generation: u32, rows: &[Row], v: u32, e: u32) -> Side {
         let stamp = self.vertices[v as usize].stamp;
         if stamp >> 2 == generation {
-            return match stamp & 3 {
-                1 => Side::Out,
-                2 => Side::On,
-                _ => Side::In,
-            };
+            return Side::from_stamp(stamp);
         }
         let side = self.side_uncached(rows, v, e);
         self.vertices[v as usize].stamp = generation << 2 | side as u32;
@@ -302,7 +310,7 @@ impl Polytope {
                     exit: self.end(h),
                     exit_link: None,
                 };
-                let following = self.walk_cut_face(generation, rows, e, self.next(h));
+                let following = self.walk_cut_face(generation, self.next(h));
                 (element, following)
             }
             Entry::On { vertex, kept_first } => {
@@ -334,7 +342,7 @@ impl Polytope {
                         kept_first: self.next(out ^ 1),
                     }
                 } else {
-                    self.walk_cut_face(generation, rows, e, self.next(out ^ 1))
+                    self.walk_cut_face(generation, self.next(out ^ 1))
                 };
                 (element, following)
             }
@@ -344,10 +352,14 @@ impl Polytope {
     /// From half-edge `h` of an `Out` vertex, starting at plane `g`, walk along face `g`
     /// through `Out` vertices to the next boundary vertex of the new face (the other end of
     /// the new edge on `g` and `e`).
-    fn walk_cut_face(&mut self, generation: u32, rows: &[Row], e: u32, mut h: u32) -> Entry {
+    ///
+    /// Every vertex met is a neighbour of an `Out` vertex, so its side is already stamped.
+    fn walk_cut_face(&self, generation: u32, mut h: u32) -> Entry {
         loop {
             let w = self.across(h);
-            match self.side(generation, rows, w, e) {
+            let stamp = self.vertices[w as usize].stamp;
+            debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");
+            match Side::from_stamp(stamp) {
                 Side::Out => h = self.next(h ^ 1),
                 Side::In => return Entry::New { h },
                 Side::On => {
