@@ -11,11 +11,13 @@
 //!    cuts nothing.
 //! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
 //!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
+//!    On the way it lists the half-edge pairs the clip frees (the free list is not read again
+//!    before stage 5) and finds where the walk of stage 3 starts, so the cut set is scanned
+//!    once.
 //! 3. [`Polytope::trace_new_face`]: a walk around the boundary of the new face `e`. Its
 //!    vertices are the `On` vertices (every one of them lies on that boundary and has an `Out`
 //!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex.
-//! 4. [`Polytope::release_cut`]: the `Out` vertices and the half-edges no longer used go back
-//!    to the free lists.
+//! 4. [`Polytope::release_cut`]: the `Out` vertices go back to the free list.
 //! 5. [`Polytope::stitch`]: every boundary vertex keeps its run of half-edges towards `In`
 //!    neighbours and gains two half-edges on face `e`, linked to its neighbours along the
 //!    boundary. At an `On` vertex this drops every face whose angle lies on the cut side
@@ -35,6 +37,18 @@ pub(super) enum Side {
     On = 2,
     /// Strictly kept.
     In = 3,
+}
+
+impl Side {
+    /// The side recorded in a stamp of the current generation.
+    #[inline]
+    fn from_stamp(stamp: u32) -> Side {
+        match stamp & 3 {
+            1 => Side::Out,
+            2 => Side::On,
+            _ => Side::In,
+        }
+    }
 }
 
 /// What one clip did.
@@ -80,10 +94,13 @@ pub(super) struct Element {
     exit_link: Option<u32>,
 }
 
+/// The largest generation a stamp holds (two bits of it are the side).
+const MAX_GENERATION: u32 = u32::MAX >> 2;
+
 /// Reusable buffers of the clip stages.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Scratch {
-    generation: u64,
+    generation: u32,
     cut: Vec<u32>,
     elements: Vec<Element>,
     links: Vec<[u32; 2]>,
@@ -100,11 +117,18 @@ impl Polytope {
         reference: &InteriorReference,
     ) -> Clip {
         scratch.generation += 1;
+        if scratch.generation > MAX_GENERATION {
+            // Marks of earlier generations could now be mistaken for current ones.
+            for vertex in &mut self.vertices {
+                vertex.stamp = 0;
+            }
+            scratch.generation = 1;
+        }
         let Some(seed) = self.find_cut_vertex(scratch.generation, rows, e, start, reference) else {
             return Clip::Missed;
         };
-        self.classify_cut(scratch, rows, e, seed);
-        self.trace_new_face(scratch, rows, e);
+        let first_entry = self.classify_cut(scratch, rows, e, seed);
+        self.trace_new_face(scratch, rows, e, first_entry);
         self.release_cut(scratch);
         let vertex = self.stitch(scratch, e);
         Clip::Cut { vertex }
@@ -112,27 +136,20 @@ impl Polytope {
 
     /// The side of vertex `v`, computed once per generation and stamped.
     #[inline]
-    pub(super) fn side(&mut self, generation: u64, rows: &[Row], v: u32, e: u32) -> Side {
-        let stamp = self.stamp[v as usize];
+    pub(super) fn side(&mut self, generation: u32, rows: &[Row], v: u32, e: u32) -> Side {
+        let stamp = self.vertices[v as usize].stamp;
         if stamp >> 2 == generation {
-            return match stamp & 3 {
-                1 => Side::Out,
-                2 => Side::On,
-                _ => Side::In,
-            };
+            return Side::from_stamp(stamp);
         }
         let side = self.side_uncached(rows, v, e);
-        self.stamp[v as usize] = generation << 2 | side as u64;
+        self.vertices[v as usize].stamp = generation << 2 | side as u32;
         side
     }
 
     /// The side of vertex `v` from three of its consecutive planes.
     pub(super) fn side_uncached(&self, rows: &[Row], v: u32, e: u32) -> Side {
-        let h0 = self.first[v as usize];
-        let h1 = self.next[h0 as usize];
-        let h2 = self.next[h1 as usize];
-        let row = |h: u32| &rows[self.start[h as usize] as usize];
-        match orient4(row(h0), row(h1), row(h2), &rows[e as usize]) {
+        let [a, b, c] = self.vertices[v as usize].planes.map(|p| &rows[p as usize]);
+        match orient4(a, b, c, &rows[e as usize]) {
             Sign::Negative => Side::Out,
             Sign::Zero => Side::On,
             Sign::Positive => Side::In,
@@ -144,10 +161,11 @@ impl Polytope {
     ///
     /// Along the edge of half-edge `h` (planes `a = start[h]`, `b = end(h)`) `f` increases
     /// strictly iff `reference.orient(h_a, h_b, h_e)` is `Positive`. `f` increases strictly at
-    /// every move, so the walk cannot cycle.
+    /// every move, so the walk cannot cycle. The edge just walked decreases `f` seen from its
+    /// far end (the sign is antisymmetric in `a, b`), so it is not tested again.
     pub(super) fn find_cut_vertex(
         &mut self,
-        generation: u64,
+        generation: u32,
         rows: &[Row],
         e: u32,
         start: u32,
@@ -155,15 +173,21 @@ impl Polytope {
     ) -> Option<u32> {
         let target = &rows[e as usize];
         let mut v = start;
+        // The half-edge of `v` back along the last move, if any.
+        let mut back = None;
         'walk: loop {
             if self.side(generation, rows, v, e) == Side::Out {
                 return Some(v);
             }
             for h in self.half_edges(v) {
-                let a = &rows[self.start[h as usize] as usize];
+                if back == Some(h) {
+                    continue;
+                }
+                let a = &rows[self.start(h) as usize];
                 let b = &rows[self.end(h) as usize];
                 if reference.orient(a, b, target) == Sign::Positive {
                     v = self.across(h);
+                    back = Some(h ^ 1);
                     continue 'walk;
                 }
             }
@@ -172,36 +196,65 @@ impl Polytope {
     }
 
     /// Stage 2: `scratch.cut` = every `Out` vertex (breadth-first from `seed`); every
-    /// neighbour of an `Out` vertex gets its side stamped.
-    fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) {
+    /// neighbour of an `Out` vertex gets its side stamped. Every half-edge pair with no kept
+    /// use goes to the free list: pairs inside the cut set (once, from the even half-edge) and
+    /// pairs from the cut set to `On` vertices (pairs towards `In` vertices become the kept
+    /// half-edges of new vertices). Returns the first boundary entry of the new face: the
+    /// first cut edge (in scan order) that leads to an `In` vertex, else the last `On`
+    /// neighbour met (see [`Polytope::on_entry`]).
+    fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) -> Entry {
         let generation = scratch.generation;
         scratch.cut.clear();
         scratch.cut.push(seed);
+        let (mut first_in, mut last_on) = (None, None);
         let mut i = 0;
         while i < scratch.cut.len() {
             let v = scratch.cut[i];
             i += 1;
-            let mut h = self.first[v as usize];
+            let first = self.first(v);
+            let mut h = first;
             loop {
                 let w = self.across(h);
-                if self.stamp[w as usize] >> 2 != generation
-                    && self.side(generation, rows, w, e) == Side::Out
-                {
-                    scratch.cut.push(w);
+                let known = self.vertices[w as usize].stamp >> 2 == generation;
+                match self.side(generation, rows, w, e) {
+                    Side::Out => {
+                        if !known {
+                            scratch.cut.push(w);
+                        }
+                        if h & 1 == 0 {
+                            self.free_pairs.push(h);
+                        }
+                    }
+                    Side::On => {
+                        self.free_pairs.push(h & !1);
+                        last_on = Some(w);
+                    }
+                    Side::In => {
+                        first_in.get_or_insert(h);
+                    }
                 }
-                h = self.next[h as usize];
-                if h == self.first[v as usize] {
+                h = self.next(h);
+                if h == first {
                     break;
                 }
             }
         }
+        match first_in {
+            Some(h) => Entry::New { h },
+            None => self.on_entry(
+                generation,
+                rows,
+                e,
+                last_on.expect("bug: a cut set with no kept neighbour"),
+            ),
+        }
     }
 
-    /// Stage 3: `scratch.elements` = the vertices of the new face's boundary, in order.
-    fn trace_new_face(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32) {
+    /// Stage 3: `scratch.elements` = the vertices of the new face's boundary, in order from
+    /// `first_entry`.
+    fn trace_new_face(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, first_entry: Entry) {
         let generation = scratch.generation;
         scratch.elements.clear();
-        let first_entry = self.first_boundary_entry(generation, rows, e, &scratch.cut);
         let mut entry = first_entry;
         loop {
             let (element, following) = self.boundary_element(generation, rows, e, entry);
@@ -210,42 +263,17 @@ impl Polytope {
                 break;
             }
             assert!(
-                scratch.elements.len() <= self.first.len(),
+                scratch.elements.len() <= self.vertices.len(),
                 "bug: the boundary walk of a new face does not close"
             );
             entry = following;
         }
     }
 
-    /// A boundary vertex of the new face next to the cut set: a new vertex if some cut edge
-    /// leads to an `In` vertex, else an `On` neighbour entered at the start of its run of
+    /// The `On` neighbour `vertex` of the cut set, entered at the start of its run of
     /// half-edges towards `In` neighbours.
-    fn first_boundary_entry(
-        &mut self,
-        generation: u64,
-        rows: &[Row],
-        e: u32,
-        cut: &[u32],
-    ) -> Entry {
-        let mut on = None;
-        for &v in cut {
-            let first = self.first[v as usize];
-            let mut h = first;
-            loop {
-                let w = self.across(h);
-                match self.side(generation, rows, w, e) {
-                    Side::Out => {}
-                    Side::In => return Entry::New { h },
-                    Side::On => on = Some(w),
-                }
-                h = self.next[h as usize];
-                if h == first {
-                    break;
-                }
-            }
-        }
-        let vertex = on.expect("bug: a cut set with no kept neighbour");
-        let first = self.first[vertex as usize];
+    fn on_entry(&mut self, generation: u32, rows: &[Row], e: u32, vertex: u32) -> Entry {
+        let first = self.first(vertex);
         let mut previous_in = {
             let last = self.half_edges(vertex).last().expect("bug: an empty cycle");
             self.side(generation, rows, self.across(last), e) == Side::In
@@ -260,7 +288,7 @@ impl Polytope {
                 };
             }
             previous_in = is_in;
-            h = self.next[h as usize];
+            h = self.next(h);
             assert_ne!(h, first, "bug: an On vertex with no In neighbour");
         }
     }
@@ -268,7 +296,7 @@ impl Polytope {
     /// The boundary vertex reached by `entry`, and the entry of the one after it.
     fn boundary_element(
         &mut self,
-        generation: u64,
+        generation: u32,
         rows: &[Row],
         e: u32,
         entry: Entry,
@@ -282,7 +310,7 @@ impl Polytope {
                     exit: self.end(h),
                     exit_link: None,
                 };
-                let following = self.walk_cut_face(generation, rows, e, self.next[h as usize]);
+                let following = self.walk_cut_face(generation, self.next(h));
                 (element, following)
             }
             Entry::On { vertex, kept_first } => {
@@ -292,29 +320,29 @@ impl Polytope {
                 );
                 let mut kept_last = kept_first;
                 loop {
-                    let following = self.next[kept_last as usize];
+                    let following = self.next(kept_last);
                     if self.side(generation, rows, self.across(following), e) != Side::In {
                         break;
                     }
                     kept_last = following;
                 }
-                let out = self.next[kept_last as usize];
+                let out = self.next(kept_last);
                 let neighbour = self.across(out);
                 let on_link = self.side(generation, rows, neighbour, e) == Side::On;
                 let element = Element {
                     vertex: Some(vertex),
                     kept_first,
                     kept_last,
-                    exit: self.start[out as usize],
+                    exit: self.start(out),
                     exit_link: on_link.then_some(out),
                 };
                 let following = if on_link {
                     Entry::On {
                         vertex: neighbour,
-                        kept_first: self.next[(out ^ 1) as usize],
+                        kept_first: self.next(out ^ 1),
                     }
                 } else {
-                    self.walk_cut_face(generation, rows, e, self.next[(out ^ 1) as usize])
+                    self.walk_cut_face(generation, self.next(out ^ 1))
                 };
                 (element, following)
             }
@@ -324,47 +352,30 @@ impl Polytope {
     /// From half-edge `h` of an `Out` vertex, starting at plane `g`, walk along face `g`
     /// through `Out` vertices to the next boundary vertex of the new face (the other end of
     /// the new edge on `g` and `e`).
-    fn walk_cut_face(&mut self, generation: u64, rows: &[Row], e: u32, mut h: u32) -> Entry {
+    ///
+    /// Every vertex met is a neighbour of an `Out` vertex, so its side is already stamped.
+    fn walk_cut_face(&self, generation: u32, mut h: u32) -> Entry {
         loop {
             let w = self.across(h);
-            match self.side(generation, rows, w, e) {
-                Side::Out => h = self.next[(h ^ 1) as usize],
+            let stamp = self.vertices[w as usize].stamp;
+            debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");
+            match Side::from_stamp(stamp) {
+                Side::Out => h = self.next(h ^ 1),
                 Side::In => return Entry::New { h },
                 Side::On => {
                     return Entry::On {
                         vertex: w,
-                        kept_first: self.next[(h ^ 1) as usize],
+                        kept_first: self.next(h ^ 1),
                     }
                 }
             }
         }
     }
 
-    /// Stage 4: free the `Out` vertices and every half-edge pair with no kept use: pairs
-    /// inside the cut set and pairs from the cut set to `On` vertices. (Pairs towards `In`
-    /// vertices become the kept half-edges of new vertices.)
+    /// Stage 4: free the `Out` vertices (their half-edge pairs were listed in stage 2).
     fn release_cut(&mut self, scratch: &Scratch) {
-        let generation = scratch.generation;
-        let side_of = |stamp: u64| {
-            debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");
-            stamp & 3
-        };
         for &v in &scratch.cut {
-            let first = self.first[v as usize];
-            let mut h = first;
-            loop {
-                let w = self.across(h);
-                match side_of(self.stamp[w as usize]) {
-                    1 if h & 1 == 0 => self.free_pairs.push(h),
-                    2 => self.free_pairs.push(h & !1),
-                    _ => {}
-                }
-                h = self.next[h as usize];
-                if h == first {
-                    break;
-                }
-            }
-            self.first[v as usize] = super::polytope::FREE;
+            self.vertices[v as usize].first = super::polytope::FREE;
             self.free_vertices.push(v);
         }
     }
@@ -380,8 +391,8 @@ impl Polytope {
                 Some(h) => h,
                 None => self.alloc_pair(),
             };
-            self.start[out as usize] = element.exit;
-            self.start[(out ^ 1) as usize] = e;
+            self.edges[out as usize].start = element.exit;
+            self.edges[(out ^ 1) as usize].start = e;
             scratch.links.push([out, out ^ 1]);
         }
         let mut any = 0;
@@ -392,17 +403,22 @@ impl Polytope {
             let v = match element.vertex {
                 Some(v) => v,
                 None => {
-                    let v = self.alloc_vertex();
-                    self.vertex[element.kept_first as usize] = v;
+                    // Its cycle will be kept_first, out, into: planes start, exit and e.
+                    let v = self.alloc_vertex([self.start(element.kept_first), element.exit, e]);
+                    self.edges[element.kept_first as usize].vertex = v;
                     v
                 }
             };
-            self.vertex[out as usize] = v;
-            self.vertex[into as usize] = v;
-            self.next[element.kept_last as usize] = out;
-            self.next[out as usize] = into;
-            self.next[into as usize] = element.kept_first;
-            self.first[v as usize] = element.kept_first;
+            self.edges[out as usize].vertex = v;
+            self.edges[into as usize].vertex = v;
+            self.edges[element.kept_last as usize].next = out;
+            self.edges[out as usize].next = into;
+            self.edges[into as usize].next = element.kept_first;
+            self.vertices[v as usize].first = element.kept_first;
+            if element.vertex.is_some() {
+                // The cycle of an On vertex changed: kept_last, out, into are consecutive.
+                self.vertices[v as usize].planes = [self.start(element.kept_last), element.exit, e];
+            }
             any = v;
         }
         any
