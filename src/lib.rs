@@ -16,6 +16,7 @@ pub mod io;
 pub mod locate;
 pub mod planes;
 pub mod predicates;
+mod prefetch;
 pub mod union;
 
 pub use cap::{Cap, CapError, RadiusUnit};

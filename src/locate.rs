@@ -27,6 +27,7 @@ use crate::cap::normalise;
 use crate::diagram::Diagram;
 use crate::hilbert;
 use crate::predicates::{compare_proximity, direction_in_cap, Row, Sign};
+use crate::prefetch::prefetch;
 
 /// A point-location index over one diagram (it copies what it needs; the diagram may be
 /// dropped afterwards).
@@ -374,20 +375,6 @@ pub(crate) fn cell_neighbors(diagram: &Diagram, i: u32) -> Vec<u32> {
             }
         })
         .collect()
-}
-
-/// Ask the processor to fetch the cache line holding `value` (a hint; no effect on results).
-#[inline(always)]
-fn prefetch<T>(value: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching is a hint that never faults, and the pointer comes from a reference.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-            (value as *const T).cast::<i8>(),
-        );
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = value;
 }
 
 /// `u . p` in f64 and `|p|_1`, for the filter of [`Locator::compare`].

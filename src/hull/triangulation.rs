@@ -21,6 +21,7 @@
 use crate::diagram::FacetComplex;
 use crate::planes::splitmix64;
 use crate::predicates::{orient4, InteriorReference, Orient4Cache, Row, Sign};
+use crate::prefetch::prefetch;
 
 /// Corner value of a deleted triangle slot.
 const DEAD: u32 = u32::MAX;
@@ -126,20 +127,6 @@ pub(super) fn hull_with_walk_limit(
         }
     }
     triangulation.facets(generators)
-}
-
-/// Ask the processor to fetch the cache line holding `value` (a hint; no effect on results).
-#[inline(always)]
-fn prefetch<T>(value: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching is a hint that never faults, and the pointer comes from a reference.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-            (value as *const T).cast::<i8>(),
-        );
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = value;
 }
 
 impl Triangulation {
