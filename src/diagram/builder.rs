@@ -115,7 +115,7 @@ pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
             }];
         }
         DualComplex::Polygon { corners, .. } => build_lunes(&mut diagram, &corners),
-        DualComplex::Polytope(facets) => build_polytope(&mut diagram, &facets),
+        DualComplex::Polytope(facets) => build_polytope(&mut diagram, facets),
     }
     diagram
 }
@@ -217,7 +217,7 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
 /// first meets them: at 10^6 caps the builder is bound by memory access, and local ids (unlike
 /// generators) put neighbouring cells, their vertices and their rows near each other in
 /// memory; the final edge list is put in generator order by a radix sort.
-fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
+fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     let generators = &facets.generators;
     let rows: Vec<Row> = generators.iter().map(|&g| *diagram.plane(g)).collect();
 
@@ -253,8 +253,6 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
     }
     diagram.cell_offsets.resize(n + 1, total);
     drop(degree);
-    diagram.cell_vertices = vec![0; total as usize];
-    diagram.cell_neighbors = vec![0; total as usize];
 
     // Each corner beside the facet across its outgoing edge, so that a walk step reads one
     // place, and each slot's facet (when every facet is a triangle, the usual case, both are
@@ -267,13 +265,24 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
         .collect();
     let facet_count = facets.facet_count();
     let all_triangles = facets.corners.len() == 3 * facet_count;
+    let FacetComplex {
+        generators,
+        offsets,
+        corners,
+        across,
+    } = facets;
     let range = |f: u32| {
         if all_triangles {
             3 * f as usize..3 * f as usize + 3
         } else {
-            facets.range(f)
+            offsets[f as usize] as usize..offsets[f as usize + 1] as usize
         }
     };
+    // The cells have one entry per corner slot: the complex's own (already touched) buffers
+    // take them, every entry is written by the walk.
+    debug_assert_eq!(corners.len(), total as usize);
+    diagram.cell_vertices = corners;
+    diagram.cell_neighbors = across;
     let facet_of_slot: Vec<u32> = if all_triangles {
         Vec::new()
     } else {
@@ -338,10 +347,12 @@ fn build_polytope(diagram: &mut Diagram, facets: &FacetComplex) {
         diagram.cell_area[l as usize] = polygon_area(diagram, i, cell).max(0.0);
     }
     diagram.neighbor_offsets = diagram.cell_offsets.clone();
+    let edge_count = slots.len() / 2;
+    drop((slots, vertex_of, rows));
 
     // Edges sorted by generators. Edge [i, j] (i < j) comes from cell i: cells emit their own
     // edges sorted by j, in local order, and a stable radix sort on i puts the cells in order.
-    diagram.edges.reserve(facets.corners.len() / 2);
+    diagram.edges.reserve(edge_count);
     let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
     for (l, &i) in generators.iter().enumerate() {
         let cell = diagram.cell_offsets[l] as usize..diagram.cell_offsets[l + 1] as usize;
