@@ -343,6 +343,7 @@ impl Triangulation {
         let cap = self
             .walk_limit
             .unwrap_or_else(|| 64 + 4 * (self.triangles.len() as f64).sqrt() as usize);
+        let line = self.reference.line(&self.rows[p as usize]);
         let mut t = self.last;
         let mut entered_by = 3;
         for _ in 0..cap {
@@ -360,7 +361,7 @@ impl Triangulation {
                     continue;
                 }
                 let (a, b) = (corners[k], corners[(k + 1) % 3]);
-                if self.reference.orient(self.row(a), self.row(b), self.row(p)) == Sign::Positive {
+                if line.orient(self.row(a), self.row(b)) == Sign::Positive {
                     entered_by = self.triangles[t as usize].twin(k);
                     t = self.triangles[t as usize].neighbors[k];
                     moved = true;

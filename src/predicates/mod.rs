@@ -28,7 +28,7 @@ pub use circles::{
 };
 pub use orient::{
     orient3_minors_vanish, orient4, orient4_exact, orient4_filter, plane_normal, InteriorReference,
-    Orient4Cache,
+    Orient4Cache, ReferenceLine,
 };
 pub use proximity::{
     compare_proximity, compare_proximity_exact, compare_proximity_filter, proportional,

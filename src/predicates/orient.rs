@@ -290,6 +290,87 @@ impl InteriorReference {
     }
 }
 
+/// [`InteriorReference::orient`] for many edges `a, b` against one fixed row `d` (the point a
+/// walk looks for): `det [a; b; v_h; d] = a^T M b` with `M` the antisymmetric matrix of the
+/// 2x2 minors of `(v_h, d)`, and one error bound, set up once, for every `a, b` with entries of
+/// magnitude at most 2. When this filter abstains, `InteriorReference::orient` decides.
+#[derive(Clone, Debug)]
+pub struct ReferenceLine<'r> {
+    reference: &'r InteriorReference,
+    d: Row,
+    /// The columns of `M`: `det [a; b; v_h; d] = sum_ij a_i columns[j][i] b_j`.
+    columns: [Row; 4],
+    /// Error bound of the filter for every admissible `a, b`.
+    bound: f64,
+}
+
+// Error bound of `ReferenceLine`. With m_ij = a_i b_j - a_j b_i and n_kl = v_k d_l - v_l d_k,
+// det [a; b; v; d] = m01 n23 - m02 n13 + m03 n12 + m12 n03 - m13 n02 + m23 n01
+// = sum_{i != j} a_i M_ij b_j with M_01 = n23, M_02 = -n13, M_03 = n12, M_12 = n03, M_13 = -n02,
+// M_23 = n01, M_ji = -M_ij. Two sources of error:
+// 1. n~_kl from the rounded reference: |v~_k d_l - v_k d_l| <= e_k |d_l| (e the reference's
+//    error bound), and the evaluation rounds two products and one difference, so
+//    |n~_kl - n_kl| <= E_kl = e_k |d_l| + e_l |d_k| + gamma(2) (|v~_k d_l| + |v~_l d_k|);
+// 2. the evaluation w_i = sum_j M~_ij b_j (4 products, 3 additions; the exact zero diagonal
+//    counts as a term), then sum_i a_i w_i (the same): 8 roundings per monomial, so it is within
+//    gamma(8) sum_ij |a_i| |M~_ij| |b_j| of a^T M~ b.
+// With |a_i|, |b_j| <= 2 and each n_kl appearing twice in M, the total is at most
+// B = 8 sum_{k < l} (gamma(8) |n~_kl| + E_kl); its f64 evaluation (non-negative terms) is
+// inflated by 1.0001.
+const LINE_BOUND: f64 = gamma(8);
+
+impl InteriorReference {
+    /// The edge test against the fixed row `d` (entries of magnitude at most 2).
+    pub fn line(&self, d: &Row) -> ReferenceLine<'_> {
+        let (v, e) = (&self.approx, &self.error);
+        let n = |k: usize, l: usize| v[k] * d[l] - v[l] * d[k];
+        let error = |k: usize, l: usize| {
+            LINE_BOUND * n(k, l).abs()
+                + e[k] * d[l].abs()
+                + e[l] * d[k].abs()
+                + gamma(2) * ((v[k] * d[l]).abs() + (v[l] * d[k]).abs())
+        };
+        let (n01, n02, n03, n12, n13, n23) = (n(0, 1), n(0, 2), n(0, 3), n(1, 2), n(1, 3), n(2, 3));
+        let sum = error(0, 1) + error(0, 2) + error(0, 3) + error(1, 2) + error(1, 3) + error(2, 3);
+        ReferenceLine {
+            reference: self,
+            d: *d,
+            columns: [
+                [0.0, -n23, n13, -n12],
+                [n23, 0.0, -n03, n02],
+                [-n13, n03, 0.0, -n01],
+                [n12, -n02, n01, 0.0],
+            ],
+            bound: 8.0 * sum * 1.0001 + REFERENCE_UNDERFLOW_GUARD,
+        }
+    }
+}
+
+impl ReferenceLine<'_> {
+    /// The filter stage of [`ReferenceLine::orient`].
+    #[inline]
+    pub fn orient_filter(&self, a: &Row, b: &Row) -> Option<Sign> {
+        debug_assert!(a.iter().chain(b).all(|x| x.abs() <= 2.0));
+        let c = &self.columns;
+        let w: Row = std::array::from_fn(|i| {
+            b[0] * c[0][i] + b[1] * c[1][i] + b[2] * c[2][i] + b[3] * c[3][i]
+        });
+        decide(
+            a[0] * w[0] + a[1] * w[1] + a[2] * w[2] + a[3] * w[3],
+            self.bound,
+        )
+    }
+
+    /// `InteriorReference::orient(a, b, d)`, exactly, for the `d` of this line.
+    #[inline]
+    pub fn orient(&self, a: &Row, b: &Row) -> Sign {
+        match self.orient_filter(a, b) {
+            Some(sign) => sign,
+            None => self.reference.orient(a, b, &self.d),
+        }
+    }
+}
+
 /// The outward unit normal of the plane through the dual points of the rows `a, b, c`
 /// (oriented so that `a, b, c` run counter-clockwise seen from the side it points to): the
 /// direction of the Voronoi vertex where the cells of `a, b, c` meet. Not a predicate but a

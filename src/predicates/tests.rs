@@ -324,7 +324,39 @@ fn check_reference(case: &str, reference: &[Row; 4], a: &Row, b: &Row, d: &Row) 
         counts_of(Counter::Reference, filter.is_none()),
         "{case}: count"
     );
+    if within_two(&[a, b, d]) {
+        check_reference_line(case, &interior, a, b, d, expected);
+    }
     expected
+}
+
+/// Checks `ReferenceLine` against the expected sign of `InteriorReference::orient(a, b, d)`;
+/// returns whether its own filter answered.
+fn check_reference_line(
+    case: &str,
+    interior: &InteriorReference,
+    a: &Row,
+    b: &Row,
+    d: &Row,
+    expected: Sign,
+) -> bool {
+    let rows = [a, b, d];
+    let line = interior.line(d);
+    let filter = line.orient_filter(a, b);
+    if let Some(sign) = filter {
+        assert_eq!(sign, expected, "{case}: line filter WRONG SIGN on {rows:?}");
+    }
+    let fallback = filter.is_none() && interior.orient_filter(a, b, d).is_none();
+    let before = exact_counts();
+    let sign = line.orient(a, b);
+    let counted = exact_counts().since(&before);
+    assert_eq!(sign, expected, "{case}: ReferenceLine::orient on {rows:?}");
+    assert_eq!(
+        counted,
+        counts_of(Counter::Reference, fallback),
+        "{case}: line count"
+    );
+    filter.is_some()
 }
 
 fn check_reference_permutations(case: &str, reference: &[Row; 4], rows: [Row; 3]) -> Sign {

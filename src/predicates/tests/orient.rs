@@ -389,3 +389,49 @@ fn reference_caps_near_right_angle() {
         check_reference("near pi/2, tiny row", &reference, &a, &b, &tiny);
     }
 }
+
+#[test]
+fn reference_line_close_points_and_extreme_exponents() {
+    let mut rng = rng(33);
+    let mut answered = 0;
+    for _ in 0..300 {
+        let reference = reference_rows(&mut rng, random_cap);
+        let interior = InteriorReference::new(reference);
+        // Caps close together, as in a walk near the point being inserted: the filter should
+        // answer at moderate spacing and stay correct at tiny spacing.
+        let centre = unit_vector(&mut rng);
+        for spacing in [1e-3, 1e-8, 1e-14] {
+            let near = |rng: &mut ChaCha8Rng| {
+                let u = unit_vector(rng);
+                let c: [f64; 3] = std::array::from_fn(|j| centre[j] + spacing * u[j]);
+                let norm = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+                [c[0] / norm, c[1] / norm, c[2] / norm, 0.05f64.cos()]
+            };
+            let (a, b, d) = (near(&mut rng), near(&mut rng), near(&mut rng));
+            let expected = expected_reference_orient(&reference, &a, &b, &d);
+            if check_reference_line("close caps", &interior, &a, &b, &d, expected)
+                && spacing == 1e-3
+            {
+                answered += 1;
+            }
+        }
+        // Tiny, subnormal and mixed exponents in a, b and d.
+        let (a, b, d) = (
+            random_cap(&mut rng),
+            random_cap(&mut rng),
+            random_cap(&mut rng),
+        );
+        let mixed = |r: Row| [r[0] * 1e-200, r[1], r[2] * 2f64.powi(-1070), r[3] * 0.5];
+        for scale in [1.0, 2f64.powi(-600), 2f64.powi(-1060)] {
+            let (a, d) = (a.map(|x| x * scale), d.map(|x| x * scale));
+            for (a, b, d) in [(a, b, d), (mixed(a), b, d), (a, mixed(b), mixed(d))] {
+                let expected = expected_reference_orient(&reference, &a, &b, &d);
+                check_reference_line("extreme exponents", &interior, &a, &b, &d, expected);
+            }
+        }
+    }
+    assert!(
+        answered >= 270,
+        "line filter answered only {answered} of 300"
+    );
+}
