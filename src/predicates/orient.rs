@@ -153,7 +153,9 @@ fn round_up_f32(x: f64) -> f32 {
 }
 
 /// Cofactors `k_j` with `det [a; b; c; y] = sum_j y_j k_j`, and the matching sums of absolute
-/// values of their monomials.
+/// values of their monomials. Always inlined: as a call it returns its eight values through
+/// memory, and the hull's insertion loop measured about 0.07 s slower at 10^6 caps.
+#[inline(always)]
 fn cofactors(a: &Row, b: &Row, c: &Row) -> ([f64; 4], [f64; 4]) {
     // 2x2 minors of rows a, b on column pairs (j, k), and their absolute sums.
     let m = |j: usize, k: usize| a[j] * b[k] - a[k] * b[j];
