@@ -120,7 +120,11 @@ pub(super) fn hull_with_walk_limit(
 ) -> FacetComplex {
     let mut triangulation = Triangulation::new(rows, simplex);
     triangulation.walk_limit = walk_limit;
-    for &p in insertion {
+    for (i, &p) in insertion.iter().enumerate() {
+        // The rows are in local order, not insertion order: start loading the next one.
+        if let Some(&next) = insertion.get(i + 1) {
+            prefetch(triangulation.row(next));
+        }
         if !simplex.contains(&p) {
             triangulation.insert(p);
         }
