@@ -423,6 +423,22 @@ impl Triangulation {
                 }
             }
         }
+        let mut complex = FacetComplex::new(generators);
+        if parent.is_empty() {
+            // No coplanar neighbours: every live triangle is a facet, numbered in slot order,
+            // and the dead slots are exactly the free ones (usually none).
+            let mut dead = std::mem::take(&mut self.free);
+            dead.sort_unstable();
+            let facet = |u: u32| u - dead.partition_point(|&d| d < u) as u32;
+            let facets = slots - dead.len();
+            complex.offsets.reserve(facets);
+            complex.corners.reserve(3 * facets);
+            complex.across.reserve(3 * facets);
+            for triangle in self.triangles.iter().filter(|t| t.corners[0] != DEAD) {
+                complex.push_facet(&triangle.corners, &triangle.neighbors.map(facet));
+            }
+            return complex;
+        }
         // Facets numbered in slot order of their first triangle (the union-find root).
         let mut facet_of = vec![UNSET; slots];
         let mut first_triangle: Vec<u32> = Vec::with_capacity(slots);
@@ -436,7 +452,6 @@ impl Triangulation {
         }
         drop(parent);
 
-        let mut complex = FacetComplex::new(generators);
         complex.offsets.reserve(first_triangle.len());
         complex.corners.reserve(3 * first_triangle.len());
         complex.across.reserve(3 * first_triangle.len());
