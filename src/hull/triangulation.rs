@@ -121,7 +121,11 @@ pub(super) fn hull_with_walk_limit(
 ) -> FacetComplex {
     let mut triangulation = Triangulation::new(rows, simplex);
     triangulation.walk_limit = walk_limit;
-    for &p in insertion {
+    for (i, &p) in insertion.iter().enumerate() {
+        // The rows are in local order, not insertion order: start loading the next one.
+        if let Some(&next) = insertion.get(i + 1) {
+            prefetch(triangulation.row(next));
+        }
         if !simplex.contains(&p) {
             triangulation.insert(p);
         }
@@ -330,6 +334,7 @@ impl Triangulation {
         let cap = self
             .walk_limit
             .unwrap_or_else(|| 64 + 4 * (self.triangles.len() as f64).sqrt() as usize);
+        let line = self.reference.line(&self.rows[p as usize]);
         let mut t = self.last;
         let mut entered_by = 3;
         for _ in 0..cap {
@@ -347,7 +352,7 @@ impl Triangulation {
                     continue;
                 }
                 let (a, b) = (corners[k], corners[(k + 1) % 3]);
-                if self.reference.orient(self.row(a), self.row(b), self.row(p)) == Sign::Positive {
+                if line.orient(self.row(a), self.row(b)) == Sign::Positive {
                     entered_by = self.triangles[t as usize].twin(k);
                     t = self.triangles[t as usize].neighbors[k];
                     moved = true;
@@ -405,6 +410,22 @@ impl Triangulation {
                 }
             }
         }
+        let mut complex = FacetComplex::new(generators);
+        if parent.is_empty() {
+            // No coplanar neighbours: every live triangle is a facet, numbered in slot order,
+            // and the dead slots are exactly the free ones (usually none).
+            let mut dead = std::mem::take(&mut self.free);
+            dead.sort_unstable();
+            let facet = |u: u32| u - dead.partition_point(|&d| d < u) as u32;
+            let facets = slots - dead.len();
+            complex.offsets.reserve(facets);
+            complex.corners.reserve(3 * facets);
+            complex.across.reserve(3 * facets);
+            for triangle in self.triangles.iter().filter(|t| t.corners[0] != DEAD) {
+                complex.push_facet(&triangle.corners, &triangle.neighbors.map(facet));
+            }
+            return complex;
+        }
         // Facets numbered in slot order of their first triangle (the union-find root).
         let mut facet_of = vec![UNSET; slots];
         let mut first_triangle: Vec<u32> = Vec::with_capacity(slots);
@@ -418,7 +439,6 @@ impl Triangulation {
         }
         drop(parent);
 
-        let mut complex = FacetComplex::new(generators);
         complex.offsets.reserve(first_triangle.len());
         complex.corners.reserve(3 * first_triangle.len());
         complex.across.reserve(3 * first_triangle.len());
