@@ -171,7 +171,8 @@ impl Polytope {
         start: u32,
         reference: &InteriorReference,
     ) -> Option<u32> {
-        let target = &rows[e as usize];
+        // One filter set-up for every edge test against plane e.
+        let line = reference.line(&rows[e as usize]);
         let mut v = start;
         // The half-edge of `v` back along the last move, if any.
         let mut back = None;
@@ -185,7 +186,7 @@ impl Polytope {
                 }
                 let a = &rows[self.start(h) as usize];
                 let b = &rows[self.end(h) as usize];
-                if reference.orient(a, b, target) == Sign::Positive {
+                if line.orient(a, b) == Sign::Positive {
                     v = self.across(h);
                     back = Some(h ^ 1);
                     continue 'walk;
