@@ -205,8 +205,9 @@ pub struct InteriorReference {
     approx: Row,
     /// Bound on `|approx_j - v_h_j|`.
     error: Row,
-    /// The four rows that define it (the exact stage rebuilds `v_h` from them).
-    rows: [Row; 4],
+    /// `v_h prod_k t_k = sum_k (prod_{l != k} t_l) h_k`, exactly: a dyadic row with the
+    /// direction of `v_h` (the positive factor changes no sign), for the exact stage.
+    scaled: [Dyadic; 4],
 }
 
 // v_h_j = sum_k h_kj / t_k: each quotient is rounded once and the sum of four adds three
@@ -234,10 +235,23 @@ impl InteriorReference {
         for e in &mut error {
             *e *= REFERENCE_SUM_BOUND;
         }
+        let t: Vec<Dyadic> = rows.iter().map(|r| Dyadic::from_f64(r[3])).collect();
+        let mut scaled: [Dyadic; 4] = std::array::from_fn(|_| Dyadic::from_f64(0.0));
+        for (k, row) in rows.iter().enumerate() {
+            let mut weight = Dyadic::from_f64(1.0);
+            for (l, tl) in t.iter().enumerate() {
+                if l != k {
+                    weight = weight.mul(tl);
+                }
+            }
+            for j in 0..4 {
+                scaled[j] = scaled[j].add(&weight.mul(&Dyadic::from_f64(row[j])));
+            }
+        }
         InteriorReference {
             approx,
             error,
-            rows,
+            scaled,
         }
     }
 
@@ -258,23 +272,8 @@ impl InteriorReference {
 
     /// The exact stage of [`InteriorReference::orient`].
     pub fn orient_exact(&self, a: &Row, b: &Row, d: &Row) -> Sign {
-        // v_h * prod_k t_k = sum_k (prod_{l != k} t_l) h_k is dyadic; the positive factor
-        // prod_k t_k changes no sign.
-        let t: Vec<Dyadic> = self.rows.iter().map(|r| Dyadic::from_f64(r[3])).collect();
-        let mut scaled: [Dyadic; 4] = std::array::from_fn(|_| Dyadic::from_f64(0.0));
-        for (k, row) in self.rows.iter().enumerate() {
-            let mut weight = Dyadic::from_f64(1.0);
-            for (l, tl) in t.iter().enumerate() {
-                if l != k {
-                    weight = weight.mul(tl);
-                }
-            }
-            for j in 0..4 {
-                scaled[j] = scaled[j].add(&weight.mul(&Dyadic::from_f64(row[j])));
-            }
-        }
         let mut matrix = dyadic_rows(&[a, b, a, d]);
-        matrix[2] = scaled;
+        matrix[2] = self.scaled.clone();
         let rows = integer_columns(&matrix);
         Sign::of(det4(&rows).cmp0() as i32)
     }
