@@ -297,3 +297,67 @@ fn caps_of_radius_zero_are_the_ordinary_voronoi_diagram() {
         assert_eq!(d.nonempty_count(), 200);
     });
 }
+
+/// The exterior angle of the dual-point triangle at corner `i` (neighbours `p`, `q`), from the
+/// exact rational dual points: the cosine of the interior angle is rounded once from its exact
+/// square, so the angle is accurate to a few ulps however close the points are.
+fn exact_exterior_angle(diagram: &Diagram, p: u32, i: u32, q: u32) -> f64 {
+    use rug::Rational;
+    let point = |g: u32| {
+        let h = diagram.plane(g);
+        let t = Rational::from_f64(h[3]).unwrap();
+        [0, 1, 2].map(|k| Rational::from_f64(h[k]).unwrap() / &t)
+    };
+    let (pp, pi, pq) = (point(p), point(i), point(q));
+    let to_p: Vec<Rational> = (0..3).map(|k| Rational::from(&pp[k] - &pi[k])).collect();
+    let to_q: Vec<Rational> = (0..3).map(|k| Rational::from(&pq[k] - &pi[k])).collect();
+    let dot = |a: &[Rational], b: &[Rational]| {
+        (0..3).fold(Rational::new(), |s, k| s + Rational::from(&a[k] * &b[k]))
+    };
+    let inner = dot(&to_p, &to_q);
+    let square = Rational::from(&inner * &inner) / (dot(&to_p, &to_p) * dot(&to_q, &to_q));
+    let cosine = square.to_f64().sqrt().copysign(inner.to_f64());
+    PI - cosine.acos()
+}
+
+#[test]
+fn lunes_of_caps_a_trillionth_of_a_degree_apart_have_accurate_areas() {
+    // Three caps whose centres differ by 1e-12 degrees: the lune angles must come from the
+    // rows, not from differences of rounded dual points (which were off by 5e-4 sr here).
+    let radius = 5f64.to_radians();
+    let caps = [
+        cap_lon_lat(10.0, 20.0, radius),
+        cap_lon_lat(10.000000000001, 20.0, radius),
+        cap_lon_lat(10.0, 20.000000000001, radius),
+    ];
+    each_method("three caps 1e-12 deg apart", &caps, |d| {
+        for (p, i, q) in [(2, 0, 1), (0, 1, 2), (1, 2, 0)] {
+            let expected = 2.0 * exact_exterior_angle(d, p, i, q);
+            assert!(
+                (area(d, i) - expected).abs() < 1e-9,
+                "cell {i}: {} against {expected}",
+                area(d, i)
+            );
+        }
+    });
+}
+
+#[test]
+fn big_cells_of_nearly_coincident_caps_sum_to_the_sphere() {
+    // Four 1-radian caps whose centres agree to about 1e-13: every cell is large and its edges
+    // are bisectors of nearly equal rows. Areas from rounded dual-point differences missed 4 pi
+    // by 9e-7 (and `validate` failed); from the rows they add up.
+    let caps: Vec<Cap> = [
+        [0.42426406871190886, 0.5656854249494222, 0.7071067811866459],
+        [0.42426406871187183, 0.5656854249491089, 0.7071067811864382],
+        [0.42426406871187344, 0.565685424949217, 0.7071067811865557],
+        [0.42426406871197364, 0.5656854249492604, 0.7071067811864488],
+    ]
+    .into_iter()
+    .map(|c| cap(c, 1.0))
+    .collect();
+    each_method("four nearly coincident caps", &caps, |d| {
+        let total: f64 = (0..4).map(|i| area(d, i)).sum();
+        assert!((total - 4.0 * PI).abs() < 1e-12, "areas sum to {total}");
+    });
+}

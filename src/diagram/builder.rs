@@ -5,7 +5,7 @@
 //! non-empty cell. Both algorithms describe what they found as a [`DualComplex`]; everything
 //! combinatorial is already decided there, the builder only orders, numbers and measures.
 
-use super::{Diagram, Edge, Method};
+use super::{bisector_normal, Diagram, Edge, Method};
 use crate::planes::Planes;
 use crate::predicates::{plane_normal, Row};
 use std::f64::consts::PI;
@@ -120,15 +120,6 @@ pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
     diagram
 }
 
-/// The dual point `P* = c / t` of a plane.
-pub(crate) fn dual_point(h: &Row) -> [f64; 3] {
-    [h[0] / h[3], h[1] / h[3], h[2] / h[3]]
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -172,10 +163,6 @@ impl Diagram {
 
 /// Flat conv(G*): two antipodal vertices, one lune per polygon corner.
 fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
-    let points: Vec<[f64; 3]> = corners
-        .iter()
-        .map(|&g| dual_point(diagram.plane(g)))
-        .collect();
     // The polygon's normal from three of its corners: any three corners of a convex polygon,
     // in cyclic order, turn the same way as the polygon, so `plane_normal` already points to
     // the side from which the corners run counter-clockwise (the side of +e_axis). No sign of
@@ -189,11 +176,16 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
     for k in 0..m {
         let (p, i, q) = (corners[(k + m - 1) % m], corners[k], corners[(k + 1) % m]);
         cells.push((i, vec![0, 1], vec![p, q]));
-        // The lune's angle is the polygon's exterior angle at corner i.
-        let before = cross(sub(points[k], points[(k + m - 1) % m]), normal);
-        let after = cross(sub(points[(k + 1) % m], points[k]), normal);
-        let angle = dot(cross(before, after), normal).atan2(dot(before, after));
-        diagram.cell_area[i as usize] = 2.0 * angle;
+        // The lune's angle is the polygon's exterior angle at corner i: the turn from the
+        // direction of P_i* - P_p* to that of P_q* - P_i*, both taken from the rows (accurate
+        // however close the dual points are). The turn lies in the polygon's plane; only its
+        // sense is read from the rounded normal.
+        let (row_p, row_i, row_q) = (diagram.plane(p), diagram.plane(i), diagram.plane(q));
+        let before = bisector_normal(row_i, row_p);
+        let after = bisector_normal(row_q, row_i);
+        let turn = cross(before, after);
+        let sine = dot(turn, turn).sqrt().copysign(dot(turn, normal));
+        diagram.cell_area[i as usize] = 2.0 * sine.atan2(dot(before, after));
         // Around cell i the edge to q runs from vertex 1 to vertex 0.
         diagram.edges.push(if i < q {
             Edge {
@@ -386,19 +378,9 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
     let m = vertices.len();
     let at = |k: usize| diagram.vertices[vertices[k % m] as usize];
     // A normal of edge k (from vertex k to k + 1) pointing into the cell, of any length (the
-    // turning angle below is scale-free): from its endpoints when they are well apart, else
-    // from the two generators (the bisector's normal).
-    let edge_normal = |k: usize| {
-        let n = cross(at(k), at(k + 1));
-        if dot(n, n) > 1e-6 {
-            n
-        } else {
-            sub(
-                dual_point(diagram.plane(i)),
-                dual_point(diagram.plane(neighbors[k])),
-            )
-        }
-    };
+    // turning angle below is scale-free): the bisector's, from the two generators' rows, which
+    // stays accurate when the generators (or the edge's endpoints) are very close together.
+    let edge_normal = |k: usize| bisector_normal(diagram.plane(i), diagram.plane(neighbors[k]));
     let v0 = at(0);
     if (1..m).all(|k| dot(v0, at(k)) > 0.0) {
         // The fan's half areas add up to less than pi (the cell lies in the hemisphere around

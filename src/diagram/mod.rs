@@ -153,9 +153,7 @@ impl Diagram {
     /// `normalize(P_i* - P_j*)`, evaluated as `c_i t_j - c_j t_i` (the same direction) with an
     /// error-free product per entry, so it stays accurate when the two dual points are close.
     pub fn edge_normal(&self, edge: &Edge) -> [f64; 3] {
-        let a = self.plane(edge.cells[0]);
-        let b = self.plane(edge.cells[1]);
-        let d = [0, 1, 2].map(|k| difference_of_products(a[k], b[3], b[k], a[3]));
+        let d = bisector_normal(self.plane(edge.cells[0]), self.plane(edge.cells[1]));
         crate::cap::normalise(d).unwrap_or([0.0, 0.0, 0.0])
     }
 
@@ -181,6 +179,13 @@ impl Diagram {
         }
         around
     }
+}
+
+/// `c_a t_b - c_b t_a`, a normal of the bisector great circle of two cells pointing into `a`'s
+/// side (the direction of `P_a* - P_b*`), each entry to within about 1.5 ulp of its exact value
+/// however close the two rows are.
+pub(crate) fn bisector_normal(a: &Row, b: &Row) -> [f64; 3] {
+    [0, 1, 2].map(|k| difference_of_products(a[k], b[3], b[k], a[3]))
 }
 
 /// `a b - c d` to within about 1.5 ulp (Kahan's algorithm with fused multiply-adds).
