@@ -28,7 +28,7 @@
 //! `phi` adds the sector `phi (1 - cos r)`. Nothing subtracts O(1) quantities, so the
 //! relative error is about `u / r` (the rounding of the points, `u = 2^-53`), not `u / r^2`.
 
-use crate::diagram::Diagram;
+use crate::diagram::{bisector_normal, Diagram};
 use crate::predicates::{
     cap_nonempty, circles_meet, compare_proximity, crossing_side, vertex_in_cap, Branch, Row, Sign,
 };
@@ -214,25 +214,39 @@ impl Circle {
 ///
 /// In the frame at `a`'s centre `o` with `e2 = normalize(c_a x c_b)` and `e1 = e2 x o` (the
 /// direction towards `b`), the crossing is `o cos r_a + sin r_a (cos psi e1 +- sin psi e2)`
-/// (`+` for `Plus`, the side of `c_a x c_b`), where the angle `psi` at `o` between `b`'s
-/// centre and the crossing satisfies `cos r_b = cos r_a cos d + sin r_a sin d cos psi`
-/// (`d` the angle between the centres). The numerator `cos r_b - cos r_a cos d` is formed
-/// from versines, `vers r_a + vers d - vers r_b - vers r_a vers d`, so nothing cancels for
-/// small caps.
+/// (`+` for `Plus`, the side of `c_a x c_b`). Two ways to find `psi`, whichever is better
+/// conditioned (a rounded construction; which crossing it is was decided exactly):
+/// - from the triangle of the centres and the crossing, `cos r_b = cos r_a cos d + sin r_a
+///   sin d cos psi` (`d` the angle between the centres), with the numerator formed from
+///   versines, `vers r_a + vers d - vers r_b - vers r_a vers d`, so nothing cancels for small
+///   caps; its error grows like `u sin r_a / sin d`;
+/// - from the bisector plane `x . m = 0`, `m = c_a t_b - c_b t_a` (taken from the rows to
+///   about an ulp, see [`bisector_normal`]), whose part across `o` is `-|m_perp| e1`:
+///   `cos psi = (m . o) cos r_a / (sin r_a |m_perp|)`, with an error like `u / sin r_a`. This
+///   one is used when the centres are much closer than the radius, `sin d < sin^2 r_a`, where
+///   the first loses everything (nearly coincident circles).
 fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
     let (ca, cb) = (Circle::of(a), Circle::of(b));
     let (va, vb) = (centre(a), centre(b));
     let n = accurate_cross(&va, &vb);
     let scale = va.norm() * vb.norm();
     let sin_d = n.norm() / scale;
-    let cos_d = va.dot(&vb) / scale;
-    let vers_d = if cos_d > 0.0 {
-        sin_d * sin_d / (1.0 + cos_d)
+    let cos_psi = if sin_d < ca.sin_r * ca.sin_r {
+        let m = v3(bisector_normal(a, b));
+        let along = m.dot(&ca.axis);
+        let across = (m - ca.axis * along).norm();
+        along * ca.cos_r / (ca.sin_r * across)
     } else {
-        1.0 - cos_d
-    };
-    let numerator = ca.versine + vers_d - cb.versine - ca.versine * vers_d;
-    let cos_psi = (numerator / (ca.sin_r * sin_d)).clamp(-1.0, 1.0);
+        let cos_d = va.dot(&vb) / scale;
+        let vers_d = if cos_d > 0.0 {
+            sin_d * sin_d / (1.0 + cos_d)
+        } else {
+            1.0 - cos_d
+        };
+        let numerator = ca.versine + vers_d - cb.versine - ca.versine * vers_d;
+        numerator / (ca.sin_r * sin_d)
+    }
+    .clamp(-1.0, 1.0);
     let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
     let e2 = n / n.norm();
     let e1 = e2.cross(&ca.axis);

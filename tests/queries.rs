@@ -723,3 +723,59 @@ fn union_of_station_like_caps_against_monte_carlo() {
     let arcs = u.loops.iter().flatten().count();
     assert!(arcs > 30, "a real boundary: {arcs} arcs");
 }
+
+#[test]
+fn union_crossings_of_caps_an_ulp_apart_lie_on_both_circles() {
+    // Two 45-degree caps whose centres differ in the last bits: the crossings are well defined
+    // (the exact bisector cuts both circles at a wide angle) but the triangle of the centres is
+    // degenerate. Every arc end must lie on its circle and on the bisector, and each cap's
+    // share of the union must match a Monte Carlo count with exact predicates.
+    let cap = |c: [f64; 3]| {
+        spherical_laguerre::Cap::from_vector(c, 45.0, spherical_laguerre::RadiusUnit::Degrees)
+            .unwrap()
+            .plane()
+    };
+    let rows = [
+        cap([0.8357033256146514, -0.35398989674028514, 0.4198703425611465]),
+        cap([0.8357033256146512, -0.35398989674028525, 0.4198703425611465]),
+    ];
+    let d = diagram(&rows);
+    let u = union_boundary(&d);
+    let m = d.edge_normal(&d.edges()[0]);
+    let mut ends = 0;
+    for arc in u.loops.iter().flatten() {
+        let Arc::Part { circle, from, to } = *arc else {
+            panic!("two crossing caps have no full circle: {arc:?}");
+        };
+        let h = rows[circle as usize];
+        for x in [from, to] {
+            let on_circle = x[0] * h[0] + x[1] * h[1] + x[2] * h[2] - h[3];
+            let on_bisector = x[0] * m[0] + x[1] * m[1] + x[2] * m[2];
+            assert!(
+                on_circle.abs() < 1e-12 && on_bisector.abs() < 1e-12,
+                "{x:?}"
+            );
+            ends += 1;
+        }
+    }
+    assert_eq!(ends, 4);
+    let shares = cap_contributions(&d);
+    assert!((shares[0] + shares[1] - u.area).abs() < 1e-12);
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let samples = 1_000_000;
+    let mut hits = [0usize; 2];
+    for _ in 0..samples {
+        let x = random_direction(&mut rng);
+        let owner = brute_owner(&d, &x);
+        if direction_in_cap(&x, &rows[owner as usize]) != Sign::Negative {
+            hits[owner as usize] += 1;
+        }
+    }
+    for i in 0..2 {
+        let estimate = 4.0 * PI * hits[i] as f64 / samples as f64;
+        assert!(
+            (shares[i] - estimate).abs() < 0.02,
+            "cap {i}: {shares:?} vs {estimate}"
+        );
+    }
+}
