@@ -28,7 +28,7 @@
 //! `phi` adds the sector `phi (1 - cos r)`. Nothing subtracts O(1) quantities, so the
 //! relative error is about `u / r` (the rounding of the points, `u = 2^-53`), not `u / r^2`.
 
-use crate::diagram::{bisector_normal, Diagram};
+use crate::diagram::{bisector_normal, difference_of_products, Diagram};
 use crate::predicates::{
     cap_nonempty, circles_meet, compare_proximity, crossing_side, vertex_in_cap, Branch, Row, Sign,
 };
@@ -117,13 +117,6 @@ fn v3(a: [f64; 3]) -> V3 {
 
 fn centre(row: &Row) -> V3 {
     V3::new(row[0], row[1], row[2])
-}
-
-/// `a b - c d` to within about 1.5 ulp (Kahan's algorithm with fused multiply-adds).
-fn difference_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
-    let cd = c * d;
-    let error = c.mul_add(-d, cd);
-    a.mul_add(b, -cd) + error
 }
 
 /// `a x b` with every entry to within about 1.5 ulp, also for nearly parallel vectors.

@@ -66,20 +66,8 @@ impl FacetComplex {
         (self.offsets.len() - 2) as u32
     }
 
-    /// The corners of facet `f` as generators.
-    pub fn facet_generators(&self, f: usize) -> Vec<u32> {
-        self.corners[self.range(f as u32)]
-            .iter()
-            .map(|&l| self.generators[l as usize])
-            .collect()
-    }
-
     pub fn facet_count(&self) -> usize {
         self.offsets.len() - 1
-    }
-
-    fn range(&self, f: u32) -> std::ops::Range<usize> {
-        self.offsets[f as usize] as usize..self.offsets[f as usize + 1] as usize
     }
 }
 

@@ -189,7 +189,7 @@ pub(crate) fn bisector_normal(a: &Row, b: &Row) -> [f64; 3] {
 }
 
 /// `a b - c d` to within about 1.5 ulp (Kahan's algorithm with fused multiply-adds).
-fn difference_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
+pub(crate) fn difference_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
     let cd = c * d;
     let error = c.mul_add(-d, cd);
     a.mul_add(b, -cd) + error
