@@ -24,7 +24,8 @@ impl Planes {
     /// The planes of `caps`. Rows with the same dual point have the same rounded quotient
     /// `c / t` (the exact quotients are equal and division is correctly rounded), so only rows
     /// with equal rounded quotients are compared exactly: they are brought together by a radix
-    /// sort on a 64-bit mix of the quotient's bits, O(n).
+    /// sort on a 32-bit mix of the quotient's bits, O(n). Rows of different planes that share a
+    /// key (rare) are only compared, never merged.
     pub fn new(caps: &[Cap]) -> Planes {
         Planes::from_rows(caps.iter().map(Cap::plane).collect())
     }
@@ -37,7 +38,7 @@ impl Planes {
             "bug: more planes than u32 indices"
         );
         let mut owner: Vec<u32> = (0..rows.len() as u32).collect();
-        let mut keyed: Vec<(u64, u32)> = rows
+        let mut keyed: Vec<(u32, u32)> = rows
             .iter()
             .enumerate()
             .map(|(i, row)| {
@@ -45,7 +46,7 @@ impl Planes {
                     let bits = (row[k] / row[3] + 0.0).to_bits();
                     (h.rotate_left(21) ^ bits).wrapping_mul(0x9e37_79b9_7f4a_7c15)
                 });
-                (key, i as u32)
+                ((key >> 32) as u32, i as u32)
             })
             .collect();
         // Stable: rows with equal keys stay in input order, so a group's first row comes first.
@@ -134,7 +135,7 @@ impl SpatialOrder {
     pub fn new(planes: &Planes, indices: &[u32], seed: u64) -> SpatialOrder {
         // Keys are computed in input order (sequential reads of the rows); the radix sort is
         // stable, so equal keys keep input order.
-        let mut keyed: Vec<(u64, u32)> = indices
+        let mut keyed: Vec<(u32, u32)> = indices
             .iter()
             .map(|&i| {
                 let row = planes.row(i);
@@ -196,9 +197,9 @@ fn biased_rounds(len: usize, seed: u64) -> Vec<u32> {
     order
 }
 
-/// Position of a direction along a Hilbert curve on one face of the cube map (40 bits: 3 for
-/// the face, 2 x 18 for the curve, rest unused).
-fn cube_hilbert_key(v: [f64; 3]) -> u64 {
+/// Position of a direction along a Hilbert curve on one face of the cube map (31 bits: 3 for
+/// the face, 2 x 14 for the curve).
+fn cube_hilbert_key(v: [f64; 3]) -> u32 {
     let a = v.map(f64::abs);
     let (axis, u, w) = if a[0] >= a[1] && a[0] >= a[2] {
         (0, v[1] / a[0], v[2] / a[0])
@@ -208,9 +209,10 @@ fn cube_hilbert_key(v: [f64; 3]) -> u64 {
         (2, v[0] / a[2], v[1] / a[2])
     };
     let face = axis * 2 + usize::from(v[axis] < 0.0);
-    const SIDE: f64 = (1u32 << 18) as f64;
-    let grid = |x: f64| (((x + 1.0) * 0.5 * SIDE) as u32).min((1 << 18) - 1);
-    ((face as u64) << 36) | hilbert::index(grid(u), grid(w), 18)
+    const BITS: u32 = 14;
+    const SIDE: f64 = (1u32 << BITS) as f64;
+    let grid = |x: f64| (((x + 1.0) * 0.5 * SIDE) as u32).min((1 << BITS) - 1);
+    ((face as u32) << (2 * BITS)) | hilbert::index(grid(u), grid(w), BITS) as u32
 }
 
 /// One step of the splitmix64 generator: a small, seeded, well-mixed pseudo-random source.

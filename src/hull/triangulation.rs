@@ -412,17 +412,36 @@ impl Triangulation {
         }
         let mut complex = FacetComplex::new(generators);
         if parent.is_empty() {
-            // No coplanar neighbours: every live triangle is a facet, numbered in slot order,
-            // and the dead slots are exactly the free ones (usually none).
-            let mut dead = std::mem::take(&mut self.free);
-            dead.sort_unstable();
-            let facet = |u: u32| u - dead.partition_point(|&d| d < u) as u32;
-            let facets = slots - dead.len();
-            complex.offsets.reserve(facets);
-            complex.corners.reserve(3 * facets);
-            complex.across.reserve(3 * facets);
+            // No coplanar neighbours: every live triangle is a facet. Facets are numbered by
+            // their smallest corner (a counting sort), so that the builder, walking the cells
+            // in local order, meets them nearly in order too.
+            let smallest = |t: &Triangle| t.corners.into_iter().min().unwrap_or(DEAD) as usize;
+            let mut start = vec![0u32; self.rows.len() + 1];
             for triangle in self.triangles.iter().filter(|t| t.corners[0] != DEAD) {
-                complex.push_facet(&triangle.corners, &triangle.neighbors.map(facet));
+                start[smallest(triangle) + 1] += 1;
+            }
+            for l in 1..start.len() {
+                start[l] += start[l - 1];
+            }
+            let facets = start[self.rows.len()] as usize;
+            let mut facet_of = vec![UNSET; slots];
+            for (t, triangle) in self.triangles.iter().enumerate() {
+                if triangle.corners[0] != DEAD {
+                    let first = &mut start[smallest(triangle)];
+                    facet_of[t] = *first;
+                    *first += 1;
+                }
+            }
+            complex.offsets = (0..=facets as u32).map(|f| 3 * f).collect();
+            complex.corners = vec![0; 3 * facets];
+            complex.across = vec![0; 3 * facets];
+            for (t, triangle) in self.triangles.iter().enumerate() {
+                if triangle.corners[0] != DEAD {
+                    let f = 3 * facet_of[t] as usize;
+                    complex.corners[f..f + 3].copy_from_slice(&triangle.corners);
+                    let across = triangle.neighbors.map(|u| facet_of[u as usize]);
+                    complex.across[f..f + 3].copy_from_slice(&across);
+                }
             }
             return complex;
         }
