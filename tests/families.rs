@@ -210,6 +210,33 @@ fn centres_on_a_great_circle_give_lunes() {
 }
 
 #[test]
+fn caps_on_the_equator_and_one_at_the_pole_meet_at_one_vertex() {
+    // The equator's dual points lie exactly in the plane z = 0 (sin 0 is exactly 0), the pole's
+    // is above it: a pyramid over a k-gon, so the k equator cells meet at the south pole, one
+    // vertex of degree k, and the pole cell is a k-gon around the north. Large k also takes the
+    // builder's path for facets with many corners.
+    let k = 300;
+    let mut caps: Vec<Cap> = (0..k)
+        .map(|i| cap_lon_lat(360.0 * i as f64 / k as f64, 0.0, 1.0))
+        .collect();
+    caps.push(cap_lon_lat(0.0, 90.0, 1.0));
+    each_method("equator and pole", &caps, |d| {
+        assert_eq!(d.nonempty_count(), k + 1);
+        let degrees = degrees(d);
+        assert_eq!(degrees.len(), k + 1);
+        assert_eq!(degrees[k], k);
+        assert!(degrees[..k].iter().all(|&g| g == 3), "{degrees:?}");
+        let south = d.vertices()[d.vertex_cells().iter().position(|c| c.len() == k).unwrap()];
+        assert_relative_eq!(south[2], -1.0, max_relative = 1e-12);
+        let total: f64 = (0..=k as u32).map(|i| area(d, i)).sum();
+        assert_relative_eq!(total, 4.0 * PI, max_relative = 1e-9);
+        for i in 1..k as u32 {
+            assert_relative_eq!(area(d, i), area(d, 0), max_relative = 1e-6);
+        }
+    });
+}
+
+#[test]
 fn equal_caps_on_the_equator_all_own_lunes() {
     each_method("great circle equal", &great_circle(1, 12, true), |d| {
         assert_eq!(d.nonempty_count(), 12);

@@ -7,11 +7,15 @@
 
 use super::{bisector_normal, Diagram, Edge, Method};
 use crate::planes::Planes;
-use crate::predicates::{plane_normal, Row};
+use crate::predicates::{dual_point, plane_normal, plane_normal_of_points, DualPoint};
+use crate::prefetch::prefetch;
+use rustc_hash::FxHashMap;
 use std::f64::consts::PI;
 
 /// Marks an unset entry of a per-point or per-facet table.
 const UNSET: u32 = u32::MAX;
+/// Facets with more corners than this are searched through a map.
+const SCAN_LIMIT: usize = 16;
 
 /// The face structure of the convex hull of the distinct dual points, as an algorithm found it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -196,10 +200,13 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
 /// Cells are walked and stored in local order, and vertices are numbered in the order the walk
 /// first meets them: at 10^6 caps the builder is bound by memory access, and local ids (unlike
 /// generators) put neighbouring cells, their vertices and their rows near each other in
-/// memory; the final edge list is put in generator order by a radix sort.
+/// memory; only the edge list is written in generator order, reading the cells out of order.
 fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     let generators = &facets.generators;
-    let rows: Vec<Row> = generators.iter().map(|&g| *diagram.plane(g)).collect();
+    let points: Vec<DualPoint> = generators
+        .iter()
+        .map(|&g| dual_point(diagram.plane(g)))
+        .collect();
 
     // Cells are stored in local order, then the generators that are no local id (duplicates),
     // which are empty.
@@ -277,6 +284,32 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             facet_of_slot[slot]
         }
     };
+    // The slot of a corner in a facet: a scan of a small facet, a map lookup in a large one
+    // (degenerate inputs, such as many caps on one circle, have facets with very many corners,
+    // which every cell around them enters once).
+    let mut slot_in_large: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+    if !all_triangles {
+        for f in 0..facet_count as u32 {
+            if range(f).len() > SCAN_LIMIT {
+                slot_in_large.extend(range(f).map(|s| ((f, slots[s][0]), s as u32)));
+            }
+        }
+    }
+    let slot_of = |f: u32, l: u32| {
+        let facet = range(f);
+        if all_triangles {
+            // Branch-free: which of the three corners is l is unpredictable.
+            let s = facet.start;
+            s + usize::from(slots[s + 1][0] == l) + 2 * usize::from(slots[s + 2][0] == l)
+        } else if facet.len() <= SCAN_LIMIT {
+            facet
+                .clone()
+                .find(|&s| slots[s][0] == l)
+                .expect("bug: facet across an edge does not contain the edge's corner")
+        } else {
+            slot_in_large[&(f, l)] as usize
+        }
+    };
 
     // Vertex number of every facet, given when the walk first meets it.
     let mut vertex_of = vec![UNSET; facet_count];
@@ -295,10 +328,12 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             let facet = range(f);
             if vertex_of[f as usize] == UNSET {
                 vertex_of[f as usize] = diagram.vertices.len() as u32;
-                let corner = |k: usize| &rows[slots[facet.start + k][0] as usize];
                 let m = facet.len();
+                let corner = |k: usize| slots[facet.start + k * m / 3][0] as usize;
+                let (a, b, c) = (corner(0), corner(1), corner(2));
+                let rows = || [a, b, c].map(|l| *diagram.plane(generators[l]));
                 diagram.vertices.push(
-                    plane_normal(corner(0), corner(m / 3), corner((2 * m) / 3))
+                    plane_normal_of_points([&points[a], &points[b], &points[c]], rows)
                         .expect("bug: a facet's corners are collinear"),
                 );
             }
@@ -314,9 +349,11 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             diagram.cell_vertices[position] = vertex_of[f as usize];
             diagram.cell_neighbors[position] = generators[neighbor as usize];
             f = next;
-            slot = range(f)
-                .find(|&s| slots[s][0] == l)
-                .expect("bug: facet across an edge does not contain the edge's corner");
+            slot = slot_of(f, l);
+            debug_assert_eq!(
+                slots[slot][0], l,
+                "bug: next facet does not contain the corner"
+            );
         }
         debug_assert_eq!(
             (f, slot),
@@ -328,32 +365,51 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     }
     diagram.neighbor_offsets = diagram.cell_offsets.clone();
     let edge_count = slots.len() / 2;
-    drop((slots, vertex_of, rows));
+    drop((slots, vertex_of, points));
 
-    // Edges sorted by generators. Edge [i, j] (i < j) comes from cell i: cells emit their own
-    // edges sorted by j, in local order, and a stable radix sort on i puts the cells in order.
+    // Edges sorted by generators. Edge [i, j] (i < j) comes from cell i: the cells are read in
+    // generator order, each emitting its own edges sorted by j. The reads jump around but do
+    // not depend on each other, and a prefetch runs ahead of them (the cells of the generator
+    // `AHEAD` places on, its range `AHEAD / 2` places on, once the range is in cache).
+    const AHEAD: usize = 16;
     diagram.edges.reserve(edge_count);
+    let position = |i: usize| diagram.cell_position[i] as usize;
     let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
-    for (l, &i) in generators.iter().enumerate() {
-        let cell = diagram.cell_offsets[l] as usize..diagram.cell_offsets[l + 1] as usize;
+    for i in 0..n {
+        if let Some(&p) = diagram.cell_position.get(i + AHEAD) {
+            prefetch(&diagram.cell_offsets[p as usize]);
+        }
+        if i + AHEAD / 2 < n {
+            let start = diagram.cell_offsets[position(i + AHEAD / 2)] as usize;
+            if let (Some(v), Some(g)) = (
+                diagram.cell_vertices.get(start),
+                diagram.cell_neighbors.get(start),
+            ) {
+                prefetch(v);
+                prefetch(g);
+            }
+        }
+        let p = position(i);
+        let cell = diagram.cell_offsets[p] as usize..diagram.cell_offsets[p + 1] as usize;
         let vertices = &diagram.cell_vertices[cell.clone()];
         let neighbors = &diagram.cell_neighbors[cell];
         let m = vertices.len();
-        edges_of_cell.clear();
+        let i = i as u32;
+        // Every edge is written, and only those to later cells are kept (no branch to
+        // mispredict on the comparison, which is a coin toss).
+        edges_of_cell.resize(m, (0, 0, 0));
+        let mut later = 0;
         for k in 0..m {
-            if neighbors[k] > i {
-                edges_of_cell.push((neighbors[k], vertices[k], vertices[(k + 1) % m]));
-            }
+            edges_of_cell[later] = (neighbors[k], vertices[k], vertices[(k + 1) % m]);
+            later += usize::from(neighbors[k] > i);
         }
-        edges_of_cell.sort_unstable();
-        diagram
-            .edges
-            .extend(edges_of_cell.iter().map(|&(j, a, b)| Edge {
-                cells: [i, j],
-                vertices: Some([a, b]),
-            }));
+        let later = &mut edges_of_cell[..later];
+        later.sort_unstable();
+        diagram.edges.extend(later.iter().map(|&(j, a, b)| Edge {
+            cells: [i, j],
+            vertices: Some([a, b]),
+        }));
     }
-    radsort::sort_by_key(&mut diagram.edges, |edge| edge.cells[0]);
 }
 
 /// Area of the convex cell `i` stored at `cell`. A cell within 90 degrees of its first vertex is
@@ -373,13 +429,14 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
     if (1..m).all(|k| dot(v0, at(k)) > 0.0) {
         // The fan's half areas add up to less than pi (the cell lies in the hemisphere around
         // v0), so their sum is the argument of the product of their phasors: one atan2 per
-        // cell. The product is rescaled before it could overflow.
+        // cell. A phasor's size is at most 4.2, so the product is rescaled every 64 factors,
+        // long before it could overflow (4.2^64 < 10^40).
         let (mut re, mut im) = (1.0, 0.0);
         for k in 1..m - 1 {
             let (x, y) = half_area_phasor(v0, at(k), at(k + 1));
             (re, im) = (re * x - im * y, re * y + im * x);
-            let size = re.abs() + im.abs();
-            if size > 1e100 {
+            if k % 64 == 0 {
+                let size = re.abs() + im.abs();
                 (re, im) = (re / size, im / size);
             }
         }

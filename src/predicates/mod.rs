@@ -27,8 +27,8 @@ pub use circles::{
     cap_nonempty, caps_meet, circles_meet, crossing_side, direction_in_cap, vertex_in_cap, Branch,
 };
 pub use orient::{
-    orient3_minors_vanish, orient4, orient4_exact, orient4_filter, plane_normal, InteriorReference,
-    Orient4Cache, ReferenceLine,
+    dual_point, orient3_minors_vanish, orient4, orient4_exact, orient4_filter, plane_normal,
+    plane_normal_of_points, DualPoint, InteriorReference, Orient4Cache, ReferenceLine,
 };
 pub use proximity::{
     compare_proximity, compare_proximity_exact, compare_proximity_filter, proportional,

@@ -379,8 +379,26 @@ impl ReferenceLine<'_> {
 /// when its error bound allows that, else (dual points very close together, as for caps in a
 /// tiny region) the exact cofactors, rounded. `None` when the three dual points are collinear.
 pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
-    let point = |h: &Row| [h[0] / h[3], h[1] / h[3], h[2] / h[3]];
-    let (pa, pb, pc) = (point(a), point(b), point(c));
+    let points = [a, b, c].map(dual_point);
+    plane_normal_of_points([&points[0], &points[1], &points[2]], || [*a, *b, *c])
+}
+
+/// A dual point `P = h / t` (each coordinate one correctly rounded division) and, last, its
+/// largest absolute coordinate: what [`plane_normal_of_points`] reads.
+pub type DualPoint = [f64; 4];
+
+/// The [`DualPoint`] of row `h`.
+pub fn dual_point(h: &Row) -> DualPoint {
+    let p = [h[0] / h[3], h[1] / h[3], h[2] / h[3]];
+    [p[0], p[1], p[2], p[0].abs().max(p[1].abs()).max(p[2].abs())]
+}
+
+/// [`plane_normal`] from the dual points of the three rows, computed once per point by a
+/// caller that needs many normals; `rows` gives the rows themselves for the exact stage.
+pub fn plane_normal_of_points(
+    [pa, pb, pc]: [&DualPoint; 3],
+    rows: impl FnOnce() -> [Row; 3],
+) -> Option<[f64; 3]> {
     let d1 = [pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]];
     let d2 = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
     let normal = [
@@ -393,7 +411,7 @@ pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
     // coordinate). A cross product entry is then within 2 delta (D1 + D2) + 2 delta^2 plus its own
     // three roundings, 3 U 2 D1 D2 (D the largest entry of d). Doubled for safety.
     let largest = |v: &[f64; 3]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let m = largest(&pa).max(largest(&pb)).max(largest(&pc));
+    let m = pa[3].max(pb[3]).max(pc[3]);
     let (big1, big2) = (largest(&d1), largest(&d2));
     let delta = 3.0 * U * m;
     let error = 2.0 * (2.0 * delta * (big1 + big2) + 2.0 * delta * delta + 6.0 * U * big1 * big2);
@@ -403,10 +421,11 @@ pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
             normal
         } else {
             count_exact(Counter::Other);
-            exact_normal(a, b, c)?
+            let [a, b, c] = rows();
+            exact_normal(&a, &b, &c)?
         };
-    let norm = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
-    Some(normal.map(|x| x / norm))
+    let scale = 1.0 / normal.iter().map(|x| x * x).sum::<f64>().sqrt();
+    Some(normal.map(|x| x * scale))
 }
 
 /// `-k_xyz` evaluated exactly (one common power-of-two scale for all columns keeps the
