@@ -203,16 +203,20 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
 /// memory; only the edge list is written in generator order, reading the cells out of order.
 fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     let generators = &facets.generators;
-    let points: Vec<DualPoint> = generators
-        .iter()
-        .map(|&g| dual_point(diagram.plane(g)))
-        .collect();
+    let n = diagram.len();
+    let local_count = generators.len();
+    let facet_count = facets.facet_count();
+
+    // The kept tables are allocated before the temporary ones, so that the temporaries, freed
+    // together after the walk, leave one free block that the edge list can take (it matters
+    // when the allocator serves large blocks from the heap, see `slvd`).
+    diagram.cell_offsets = Vec::with_capacity(n + 1);
+    diagram.neighbor_offsets = Vec::with_capacity(n + 1);
+    diagram.vertices = Vec::with_capacity(facet_count);
 
     // Cells are stored in local order, then the generators that are no local id (duplicates),
     // which are empty.
-    let n = diagram.len();
-    let local_count = generators.len();
-    diagram.cell_position = vec![UNSET; n];
+    diagram.cell_position.fill(UNSET);
     for (l, &g) in generators.iter().enumerate() {
         diagram.cell_position[g as usize] = l as u32;
     }
@@ -220,6 +224,11 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     for (position, p) in (local_count as u32..).zip(unused) {
         *p = position;
     }
+
+    let points: Vec<DualPoint> = generators
+        .iter()
+        .map(|&g| dual_point(diagram.plane(g)))
+        .collect();
 
     // A cell has one vertex per facet it is a corner of; its walk starts at its first slot.
     let mut degree = vec![0u32; local_count];
@@ -230,7 +239,6 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             first_slot[l as usize] = slot as u32;
         }
     }
-    diagram.cell_offsets = Vec::with_capacity(n + 1);
     diagram.cell_offsets.push(0);
     let mut total = 0u32;
     for (&d, &g) in degree.iter().zip(generators) {
@@ -250,7 +258,6 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         .zip(&facets.across)
         .map(|(&corner, &across)| [corner, across])
         .collect();
-    let facet_count = facets.facet_count();
     let all_triangles = facets.corners.len() == 3 * facet_count;
     let FacetComplex {
         generators,
@@ -313,7 +320,6 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
 
     // Vertex number of every facet, given when the walk first meets it.
     let mut vertex_of = vec![UNSET; facet_count];
-    diagram.vertices = Vec::with_capacity(facet_count);
     for (l, &start_slot) in first_slot.iter().enumerate() {
         if start_slot == UNSET {
             continue;
@@ -363,7 +369,7 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         // Rounding can push the area of a sliver below zero; the true area is positive.
         diagram.cell_area[l as usize] = polygon_area(diagram, i, cell).max(0.0);
     }
-    diagram.neighbor_offsets = diagram.cell_offsets.clone();
+    diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
     let edge_count = slots.len() / 2;
     drop((slots, vertex_of, points));
 
