@@ -249,15 +249,6 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     diagram.cell_offsets.resize(n + 1, total);
     drop(degree);
 
-    // Each corner beside the facet across its outgoing edge, so that a walk step reads one
-    // place, and each slot's facet (when every facet is a triangle, the usual case, both are
-    // arithmetic).
-    let slots: Vec<[u32; 2]> = facets
-        .corners
-        .iter()
-        .zip(&facets.across)
-        .map(|(&corner, &across)| [corner, across])
-        .collect();
     let all_triangles = facets.corners.len() == 3 * facet_count;
     let FacetComplex {
         generators,
@@ -272,11 +263,10 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             offsets[f as usize] as usize..offsets[f as usize + 1] as usize
         }
     };
-    // The cells have one entry per corner slot: the complex's own (already touched) buffers
-    // take them, every entry is written by the walk.
+    // The cells have one entry per corner slot, written in order by the walk.
     debug_assert_eq!(corners.len(), total as usize);
-    diagram.cell_vertices = corners;
-    diagram.cell_neighbors = across;
+    diagram.cell_vertices = Vec::with_capacity(corners.len());
+    diagram.cell_neighbors = Vec::with_capacity(corners.len());
     let facet_of_slot: Vec<u32> = if all_triangles {
         Vec::new()
     } else {
@@ -298,7 +288,7 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     if !all_triangles {
         for f in 0..facet_count as u32 {
             if range(f).len() > SCAN_LIMIT {
-                slot_in_large.extend(range(f).map(|s| ((f, slots[s][0]), s as u32)));
+                slot_in_large.extend(range(f).map(|s| ((f, corners[s]), s as u32)));
             }
         }
     }
@@ -307,11 +297,11 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         if all_triangles {
             // Branch-free: which of the three corners is l is unpredictable.
             let s = facet.start;
-            s + usize::from(slots[s + 1][0] == l) + 2 * usize::from(slots[s + 2][0] == l)
+            s + usize::from(corners[s + 1] == l) + 2 * usize::from(corners[s + 2] == l)
         } else if facet.len() <= SCAN_LIMIT {
             facet
                 .clone()
-                .find(|&s| slots[s][0] == l)
+                .find(|&s| corners[s] == l)
                 .expect("bug: facet across an edge does not contain the edge's corner")
         } else {
             slot_in_large[&(f, l)] as usize
@@ -330,12 +320,12 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             ..diagram.cell_offsets[l as usize + 1] as usize;
         let start_facet = facet_of(start_slot);
         let (mut f, mut slot) = (start_facet, start_slot);
-        for position in cell.clone() {
+        for _ in cell.clone() {
             let facet = range(f);
             if vertex_of[f as usize] == UNSET {
                 vertex_of[f as usize] = diagram.vertices.len() as u32;
                 let m = facet.len();
-                let corner = |k: usize| slots[facet.start + k * m / 3][0] as usize;
+                let corner = |k: usize| corners[facet.start + k * m / 3] as usize;
                 let (a, b, c) = (corner(0), corner(1), corner(2));
                 let rows = || [a, b, c].map(|l| *diagram.plane(generators[l]));
                 diagram.vertices.push(
@@ -351,13 +341,14 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             } else {
                 slot - 1
             };
-            let [neighbor, next] = slots[before];
-            diagram.cell_vertices[position] = vertex_of[f as usize];
-            diagram.cell_neighbors[position] = generators[neighbor as usize];
-            f = next;
+            diagram.cell_vertices.push(vertex_of[f as usize]);
+            diagram
+                .cell_neighbors
+                .push(generators[corners[before] as usize]);
+            f = across[before];
             slot = slot_of(f, l);
             debug_assert_eq!(
-                slots[slot][0], l,
+                corners[slot], l,
                 "bug: next facet does not contain the corner"
             );
         }
@@ -370,8 +361,8 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         diagram.cell_area[l as usize] = polygon_area(diagram, i, cell).max(0.0);
     }
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
-    let edge_count = slots.len() / 2;
-    drop((slots, vertex_of, points));
+    let edge_count = corners.len() / 2;
+    drop((corners, across, vertex_of, points));
 
     // Edges sorted by generators. Edge [i, j] (i < j) comes from cell i: the cells are read in
     // generator order, each emitting its own edges sorted by j. The reads jump around but do
