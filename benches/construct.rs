@@ -10,6 +10,10 @@
 //! so the figures compare with Qhull on the same caps. `benches/prepare-inputs.sh` writes them
 //! into `target/bench-inputs/CASE-SIZE.csv`; a missing file is reported and its size skipped.
 //!
+//! Large blocks come from the heap as in `slvd` ([`spherical_laguerre::memory`]): after the
+//! first iteration the construction reuses memory that is already mapped, so the medians
+//! exclude the first-touch page faults that a single `slvd` run pays.
+//!
 //! Before timing an input, one untimed run prints the peak heap growth of the construction
 //! (through a counting allocator, active only during that run) and the exact-stage counts of
 //! the predicates.
@@ -183,6 +187,8 @@ fn configure(
 }
 
 fn construct(c: &mut Criterion) {
+    // The allocator setting `slvd` uses: each stage reuses the memory the previous one freed.
+    spherical_laguerre::memory::reuse_freed_memory();
     let cases = selected("SLVD_BENCH_CASES", &CASES);
     let method_names: Vec<&str> = METHODS.iter().map(|m| m.name()).collect();
     let chosen = selected("SLVD_BENCH_METHODS", &method_names);

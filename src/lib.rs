@@ -14,6 +14,7 @@ mod hilbert;
 pub mod hull;
 pub mod io;
 pub mod locate;
+pub mod memory;
 pub mod planes;
 pub mod predicates;
 mod prefetch;

@@ -2,7 +2,6 @@
 
 mod check;
 mod explain;
-mod memory;
 mod queries;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -221,7 +220,7 @@ fn emit<W: Write>(
 /// Build the diagram of `caps` (at least one) and measure the construction: the exact
 /// fallbacks it caused and its time in seconds, from the caps to the finished diagram.
 pub(crate) fn construct(caps: &[Cap], method: Method) -> (Diagram, ExactCounts, f64) {
-    memory::reuse_freed_memory();
+    spherical_laguerre::memory::reuse_freed_memory();
     let before = exact_counts();
     let start = Instant::now();
     let diagram = diagram_of_planes(Planes::new(caps), method);
