@@ -101,19 +101,35 @@ pub struct Orient4Cache {
 
 // Error bound of the cached filter. A cofactor is a 3x3 determinant evaluated as a row of c
 // against 2x2 minors of a and b: each monomial sees 2 roundings in the minor, 1 product and at
-// most 2 additions, so |cofactor~ - cofactor| <= gamma(5) perm_j. The dot product with y adds
-// gamma(4) sum |y_j cofactor~_j|. With |y_j| <= 2 the total is at most
-// 2 sum_j (gamma(4) |cofactor~_j| + gamma(5) perm~_j / (1 - gamma(5))).
+// most 2 additions, so |cofactor~_j - cofactor_j| <= gamma(5) perm_j, with perm_j the sum of the
+// absolute values of its 6 monomials a_i b_k c_l (i, k, l the columns other than j, in every
+// order). Over j these are the 24 monomials with three distinct columns, all terms of the
+// product of the 1-norms, so sum_j perm_j <= |a|_1 |b|_1 |c|_1; that product, evaluated with 3
+// additions per norm and 2 multiplications of non-negative terms, undercuts the exact one by at
+// most the factor (1 - gamma(5)). The dot product with y adds gamma(4) sum |y_j cofactor~_j|.
+// With |y_j| <= 2 the total is at most
+// 2 (gamma(4) sum_j |cofactor~_j| + gamma(5) |a|_1~ |b|_1~ |c|_1~ / (1 - gamma(5))).
+// The 1-norms overestimate the perm_j sum by a small factor only, and spare the 24 products of
+// the per-cofactor sums.
 const COFACTOR_BOUND: f64 = gamma(5) / (1.0 - gamma(5)) * 1.0001;
 const DOT4_BOUND: f64 = gamma(4) * 1.0001;
 
 impl Orient4Cache {
+    /// A placeholder (all cofactors zero, so its filter never decides).
+    pub const EMPTY: Orient4Cache = Orient4Cache {
+        cofactor: [0.0; 4],
+        bound: 0.0,
+    };
+
+    /// The cache of rows `a, b, c`. Inlined: as a call it returns the cache through memory,
+    /// which the caller then reloads in pieces that miss store forwarding.
+    #[inline(always)]
     pub fn new(a: &Row, b: &Row, c: &Row) -> Orient4Cache {
-        let (cofactor, perm) = cofactors(a, b, c);
-        let mut bound = 0.0;
-        for j in 0..4 {
-            bound += DOT4_BOUND * cofactor[j].abs() + COFACTOR_BOUND * perm[j];
-        }
+        let (cofactor, _) = cofactors(a, b, c);
+        let norm = |r: &Row| (r[0].abs() + r[1].abs()) + (r[2].abs() + r[3].abs());
+        let size = norm(a) * norm(b) * norm(c);
+        let k = cofactor.map(f64::abs);
+        let bound = DOT4_BOUND * ((k[0] + k[1]) + (k[2] + k[3])) + COFACTOR_BOUND * size;
         Orient4Cache {
             cofactor,
             bound: round_up_f32(2.0 * bound * 1.0001 + UNDERFLOW_GUARD),
@@ -141,15 +157,15 @@ impl Orient4Cache {
     }
 }
 
-/// The smallest f32 at least `x` (infinity above the f32 range): the conversion rounds to a
-/// neighbour of `x`, one step up repairs a downward rounding; widening back is exact.
+/// The smallest f32 at least `x`, for `x > 0` (infinity above the f32 range): the conversion
+/// rounds to a neighbour of `x`; when it rounded down, adding one to the bits of the positive
+/// f32 steps to the next one up (from the largest finite one to infinity). Without a branch:
+/// which way the conversion rounds is a coin toss, which a branch mispredicts half the time.
+#[inline(always)]
 fn round_up_f32(x: f64) -> f32 {
+    debug_assert!(x > 0.0);
     let y = x as f32;
-    if f64::from(y) < x {
-        y.next_up()
-    } else {
-        y
-    }
+    f32::from_bits(y.to_bits() + u32::from(f64::from(y) < x))
 }
 
 /// Cofactors `k_j` with `det [a; b; c; y] = sum_j y_j k_j`, and the matching sums of absolute
