@@ -75,6 +75,16 @@ impl Triangle {
 
 const _: () = assert!(std::mem::size_of::<Triangle>() == 64);
 
+/// A fresh slot before `allocate` fills it in.
+const FREE_SLOT: Triangle = Triangle {
+    corners: [DEAD; 3],
+    neighbors: [UNSET; 3],
+    cache: Orient4Cache::EMPTY,
+    mark: UNTESTED,
+    flat: 0,
+    twins: 0,
+};
+
 struct Triangulation {
     /// Rows of the points, indexed by local id (insertion order).
     rows: Vec<Row>,
@@ -187,30 +197,26 @@ impl Triangulation {
         &self.rows[p as usize]
     }
 
-    /// A new triangle slot with these corners (neighbours to be set by the caller).
+    /// A new triangle slot with these corners (neighbours to be set by the caller). Written
+    /// field by field into the slot: a whole `Triangle` built on the stack and copied is
+    /// reloaded across the boundaries of its pieces' stores, which stalls store forwarding.
     fn allocate(&mut self, corners: [u32; 3]) -> u32 {
-        let triangle = Triangle {
-            corners,
-            neighbors: [UNSET; 3],
-            cache: Orient4Cache::new(
-                self.row(corners[0]),
-                self.row(corners[1]),
-                self.row(corners[2]),
-            ),
-            mark: UNTESTED,
-            flat: 0,
-            twins: 0,
-        };
-        match self.free.pop() {
-            Some(t) => {
-                self.triangles[t as usize] = triangle;
-                t
-            }
-            None => {
-                self.triangles.push(triangle);
-                (self.triangles.len() - 1) as u32
-            }
-        }
+        let cache = Orient4Cache::new(
+            self.row(corners[0]),
+            self.row(corners[1]),
+            self.row(corners[2]),
+        );
+        let t = self.free.pop().unwrap_or_else(|| {
+            self.triangles.push(FREE_SLOT);
+            (self.triangles.len() - 1) as u32
+        });
+        let triangle = &mut self.triangles[t as usize];
+        triangle.corners = corners;
+        triangle.cache = cache;
+        triangle.mark = UNTESTED;
+        triangle.flat = 0;
+        triangle.twins = 0;
+        t
     }
 
     /// Start loading the triangles next to `t`, which the search of the visible region tests
