@@ -104,6 +104,8 @@ struct Triangulation {
     /// Horizon edges `a -> b` of the visible region: `(a, b, kept triangle across, index of
     /// the edge in it, whether the new point is in the kept triangle's plane)`.
     horizon: Vec<(u32, u32, u32, usize, bool)>,
+    /// The new triangles of the latest insertion that changed the hull (all live until the
+    /// next one), where the next walk looks first.
     created: Vec<u32>,
 }
 
@@ -328,6 +330,8 @@ impl Triangulation {
 
     /// A triangle that sees `p` strictly, or `None` when `p` is inside the hull or on it.
     ///
+    /// First the newest triangles, by the filter alone; then the walk.
+    ///
     /// Walk from the newest triangle towards `p` as seen from the interior reference point
     /// `v`: leave a triangle across an edge whose plane through `v` separates the triangle from
     /// `p`. When no edge does, `p` is in the closed cone from `v` over this triangle; if `p` is
@@ -340,7 +344,18 @@ impl Triangulation {
         let cap = self
             .walk_limit
             .unwrap_or_else(|| 64 + 4 * (self.triangles.len() as f64).sqrt() as usize);
-        let line = self.reference.line(&self.rows[p as usize]);
+        // The previous insertion's new triangles are in cache and around the previous point,
+        // which the insertion order puts near `p`: one that the filter alone proves to see `p`
+        // spares the walk.
+        let d = self.row(p);
+        if let Some(&t) = self
+            .created
+            .iter()
+            .find(|&&t| self.triangles[t as usize].cache.orient4_filter(d) == Some(Sign::Negative))
+        {
+            return Some(t);
+        }
+        let line = self.reference.line(d);
         let mut t = self.last;
         let mut entered_by = 3;
         for _ in 0..cap {
