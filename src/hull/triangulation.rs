@@ -268,6 +268,9 @@ impl Triangulation {
                     continue;
                 }
                 if mark == UNTESTED {
+                    // Whether u is visible is known only after its test: start loading its
+                    // neighbours, which the search reads next if it is, before that.
+                    self.prefetch_neighbors(u);
                     mark = match self.side(u, p) {
                         Sign::Negative => VISIBLE,
                         Sign::Zero => ON_PLANE,
@@ -276,7 +279,6 @@ impl Triangulation {
                     self.triangles[u as usize].mark = mark;
                     if mark == VISIBLE {
                         self.visible.push(u);
-                        self.prefetch_neighbors(u);
                         continue;
                     }
                 }
