@@ -229,13 +229,6 @@ impl Triangulation {
         }
     }
 
-    /// Make `t` and `u` neighbours across edge `k` of `t`, edge `j` of `u`; `flat`: whether
-    /// they may be coplanar.
-    fn glue(&mut self, t: u32, k: usize, u: u32, j: usize, flat: bool) {
-        self.triangles[t as usize].set_edge(k, u, j, flat);
-        self.triangles[u as usize].set_edge(j, t, k, flat);
-    }
-
     /// `orient4` of triangle `t` with point `p` (exact; `Negative` = `p` strictly beyond).
     #[inline]
     fn side(&self, t: u32, p: u32) -> Sign {
@@ -298,13 +291,19 @@ impl Triangulation {
 
         // One triangle (a, b, p) per horizon edge a -> b, glued to the kept triangle across
         // the edge (coplanar exactly when p is in the kept triangle's plane) and to its two new
-        // neighbours.
+        // neighbours: across its edge 1 (b -> p) the next one, (b, c, p), at its edge 2, so that
+        // the edge indices in the neighbours (`twins`) are known from the start.
         self.created.clear();
         for h in 0..self.horizon.len() {
             let (a, b, kept, back, on_plane) = self.horizon[h];
             let t = self.allocate([a, b, p]);
-            self.glue(t, 0, kept, back, on_plane);
-            self.triangles[kept as usize].mark = UNTESTED;
+            let triangle = &mut self.triangles[t as usize];
+            triangle.neighbors[0] = kept;
+            triangle.twins = back as u8 | 2 << 2 | 1 << 4;
+            triangle.flat = u8::from(on_plane);
+            let kept = &mut self.triangles[kept as usize];
+            kept.set_edge(back, t, 0, on_plane);
+            kept.mark = UNTESTED;
             debug_assert_eq!(self.starting_at[a as usize], UNSET, "bug: pinched horizon");
             self.starting_at[a as usize] = t;
             self.created.push(t);
@@ -313,18 +312,23 @@ impl Triangulation {
         // filter alone proves most of them not.
         for h in 0..self.created.len() {
             let t = self.created[h];
-            let b = self.triangles[t as usize].corners[1];
-            let after = self.starting_at[b as usize];
+            let after = self.starting_at[self.horizon[h].1 as usize];
             debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
             let c = self.triangles[after as usize].corners[1];
-            let flat = self.triangles[t as usize]
-                .cache
-                .orient4_filter(self.row(c))
-                .is_none();
-            self.glue(t, 1, after, 2, flat);
+            let flat = u8::from(
+                self.triangles[t as usize]
+                    .cache
+                    .orient4_filter(self.row(c))
+                    .is_none(),
+            );
+            let triangle = &mut self.triangles[t as usize];
+            triangle.neighbors[1] = after;
+            triangle.flat |= flat << 1;
+            let triangle = &mut self.triangles[after as usize];
+            triangle.neighbors[2] = t;
+            triangle.flat |= flat << 2;
         }
-        for &t in &self.created {
-            let a = self.triangles[t as usize].corners[0];
+        for &(a, ..) in &self.horizon {
             self.starting_at[a as usize] = UNSET;
         }
         self.last = *self.created.last().expect("bug: empty horizon");
