@@ -336,16 +336,17 @@ impl Triangulation {
 
     /// A triangle that sees `p` strictly, or `None` when `p` is inside the hull or on it.
     ///
-    /// First the newest triangles, by the filter alone; then the walk.
+    /// First the newest triangles, by the filter alone; then the walk, from the one of them
+    /// that `p` is least far beneath by the filter's estimate (the newest triangle at first).
     ///
-    /// Walk from the newest triangle towards `p` as seen from the interior reference point
-    /// `v`: leave a triangle across an edge whose plane through `v` separates the triangle from
-    /// `p`. When no edge does, `p` is in the closed cone from `v` over this triangle; if `p` is
-    /// outside, the ray from `v` to `p` leaves the hull through this triangle, so the triangle
-    /// sees `p`: one exact test decides. On the way, a triangle that the floating-point filter
-    /// alone proves visible ends the walk early (coplanar triangles, whose test is exactly zero,
-    /// cost no exact evaluation). Random edge order breaks the cycles a visibility walk can
-    /// run into; a step cap falls back to a full scan.
+    /// Walk towards `p` as seen from the interior reference point `v`: leave a triangle across an
+    /// edge whose plane through `v` separates the triangle from `p`. When no edge does, `p` is in
+    /// the closed cone from `v` over this triangle; if `p` is outside, the ray from `v` to `p`
+    /// leaves the hull through this triangle, so the triangle sees `p`: one exact test decides. On
+    /// the way, a triangle that the floating-point filter alone proves visible ends the walk early
+    /// (coplanar triangles, whose test is exactly zero, cost no exact evaluation). Random edge
+    /// order breaks the cycles a visibility walk can run into; a step cap falls back to a full
+    /// scan.
     fn find_visible(&mut self, p: u32) -> Option<u32> {
         let cap = self
             .walk_limit
@@ -354,15 +355,20 @@ impl Triangulation {
         // which the insertion order puts near `p`: one that the filter alone proves to see `p`
         // spares the walk.
         let d = self.row(p);
-        if let Some(&t) = self
-            .created
-            .iter()
-            .find(|&&t| self.triangles[t as usize].cache.orient4_filter(d) == Some(Sign::Negative))
-        {
-            return Some(t);
+        let mut t = self.last;
+        let mut nearest = f64::INFINITY;
+        for &u in &self.created {
+            let cache = &self.triangles[u as usize].cache;
+            if cache.orient4_filter(d) == Some(Sign::Negative) {
+                return Some(u);
+            }
+            // Otherwise the walk starts where p is least far beneath (a heuristic).
+            let estimate = cache.estimate(d);
+            if estimate < nearest {
+                (t, nearest) = (u, estimate);
+            }
         }
         let line = self.reference.line(d);
-        let mut t = self.last;
         let mut entered_by = 3;
         for _ in 0..cap {
             let filter = self.triangles[t as usize].cache.orient4_filter(self.row(p));

@@ -139,12 +139,16 @@ impl Orient4Cache {
     /// The filter stage for `orient4(a, b, c, d)`, where `a, b, c` built this cache.
     #[inline]
     pub fn orient4_filter(&self, d: &Row) -> Option<Sign> {
+        decide(self.estimate(d), f64::from(self.bound))
+    }
+
+    /// The f64 evaluation of `det [a; b; c; d]` that the filter decides on (a heuristic
+    /// measure, not a sign: within the cached bound of the exact value).
+    #[inline]
+    pub fn estimate(&self, d: &Row) -> f64 {
         debug_assert!(d.iter().all(|x| x.abs() <= 2.0));
         let k = self.cofactor;
-        decide(
-            d[0] * k[0] + d[1] * k[1] + d[2] * k[2] + d[3] * k[3],
-            f64::from(self.bound),
-        )
+        d[0] * k[0] + d[1] * k[1] + d[2] * k[2] + d[3] * k[3]
     }
 
     /// `orient4(a, b, c, d)`, exactly; `a, b, c` must be the rows that built this cache.
