@@ -75,6 +75,16 @@ impl Triangle {
 
 const _: () = assert!(std::mem::size_of::<Triangle>() == 64);
 
+/// A fresh slot before `allocate` fills it in.
+const FREE_SLOT: Triangle = Triangle {
+    corners: [DEAD; 3],
+    neighbors: [UNSET; 3],
+    cache: Orient4Cache::EMPTY,
+    mark: UNTESTED,
+    flat: 0,
+    twins: 0,
+};
+
 struct Triangulation {
     /// Rows of the points, indexed by local id (insertion order).
     rows: Vec<Row>,
@@ -94,6 +104,8 @@ struct Triangulation {
     /// Horizon edges `a -> b` of the visible region: `(a, b, kept triangle across, index of
     /// the edge in it, whether the new point is in the kept triangle's plane)`.
     horizon: Vec<(u32, u32, u32, usize, bool)>,
+    /// The new triangles of the latest insertion that changed the hull (all live until the
+    /// next one), where the next walk looks first.
     created: Vec<u32>,
 }
 
@@ -187,30 +199,26 @@ impl Triangulation {
         &self.rows[p as usize]
     }
 
-    /// A new triangle slot with these corners (neighbours to be set by the caller).
+    /// A new triangle slot with these corners (neighbours to be set by the caller). Written
+    /// field by field into the slot: a whole `Triangle` built on the stack and copied is
+    /// reloaded across the boundaries of its pieces' stores, which stalls store forwarding.
     fn allocate(&mut self, corners: [u32; 3]) -> u32 {
-        let triangle = Triangle {
-            corners,
-            neighbors: [UNSET; 3],
-            cache: Orient4Cache::new(
-                self.row(corners[0]),
-                self.row(corners[1]),
-                self.row(corners[2]),
-            ),
-            mark: UNTESTED,
-            flat: 0,
-            twins: 0,
-        };
-        match self.free.pop() {
-            Some(t) => {
-                self.triangles[t as usize] = triangle;
-                t
-            }
-            None => {
-                self.triangles.push(triangle);
-                (self.triangles.len() - 1) as u32
-            }
-        }
+        let cache = Orient4Cache::new(
+            self.row(corners[0]),
+            self.row(corners[1]),
+            self.row(corners[2]),
+        );
+        let t = self.free.pop().unwrap_or_else(|| {
+            self.triangles.push(FREE_SLOT);
+            (self.triangles.len() - 1) as u32
+        });
+        let triangle = &mut self.triangles[t as usize];
+        triangle.corners = corners;
+        triangle.cache = cache;
+        triangle.mark = UNTESTED;
+        triangle.flat = 0;
+        triangle.twins = 0;
+        t
     }
 
     /// Start loading the triangles next to `t`, which the search of the visible region tests
@@ -219,13 +227,6 @@ impl Triangulation {
         for u in self.triangles[t as usize].neighbors {
             prefetch(&self.triangles[u as usize]);
         }
-    }
-
-    /// Make `t` and `u` neighbours across edge `k` of `t`, edge `j` of `u`; `flat`: whether
-    /// they may be coplanar.
-    fn glue(&mut self, t: u32, k: usize, u: u32, j: usize, flat: bool) {
-        self.triangles[t as usize].set_edge(k, u, j, flat);
-        self.triangles[u as usize].set_edge(j, t, k, flat);
     }
 
     /// `orient4` of triangle `t` with point `p` (exact; `Negative` = `p` strictly beyond).
@@ -260,6 +261,9 @@ impl Triangulation {
                     continue;
                 }
                 if mark == UNTESTED {
+                    // Whether u is visible is known only after its test: start loading its
+                    // neighbours, which the search reads next if it is, before that.
+                    self.prefetch_neighbors(u);
                     mark = match self.side(u, p) {
                         Sign::Negative => VISIBLE,
                         Sign::Zero => ON_PLANE,
@@ -268,7 +272,6 @@ impl Triangulation {
                     self.triangles[u as usize].mark = mark;
                     if mark == VISIBLE {
                         self.visible.push(u);
-                        self.prefetch_neighbors(u);
                         continue;
                     }
                 }
@@ -288,13 +291,19 @@ impl Triangulation {
 
         // One triangle (a, b, p) per horizon edge a -> b, glued to the kept triangle across
         // the edge (coplanar exactly when p is in the kept triangle's plane) and to its two new
-        // neighbours.
+        // neighbours: across its edge 1 (b -> p) the next one, (b, c, p), at its edge 2, so that
+        // the edge indices in the neighbours (`twins`) are known from the start.
         self.created.clear();
         for h in 0..self.horizon.len() {
             let (a, b, kept, back, on_plane) = self.horizon[h];
             let t = self.allocate([a, b, p]);
-            self.glue(t, 0, kept, back, on_plane);
-            self.triangles[kept as usize].mark = UNTESTED;
+            let triangle = &mut self.triangles[t as usize];
+            triangle.neighbors[0] = kept;
+            triangle.twins = back as u8 | 2 << 2 | 1 << 4;
+            triangle.flat = u8::from(on_plane);
+            let kept = &mut self.triangles[kept as usize];
+            kept.set_edge(back, t, 0, on_plane);
+            kept.mark = UNTESTED;
             debug_assert_eq!(self.starting_at[a as usize], UNSET, "bug: pinched horizon");
             self.starting_at[a as usize] = t;
             self.created.push(t);
@@ -303,18 +312,23 @@ impl Triangulation {
         // filter alone proves most of them not.
         for h in 0..self.created.len() {
             let t = self.created[h];
-            let b = self.triangles[t as usize].corners[1];
-            let after = self.starting_at[b as usize];
+            let after = self.starting_at[self.horizon[h].1 as usize];
             debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
             let c = self.triangles[after as usize].corners[1];
-            let flat = self.triangles[t as usize]
-                .cache
-                .orient4_filter(self.row(c))
-                .is_none();
-            self.glue(t, 1, after, 2, flat);
+            let flat = u8::from(
+                self.triangles[t as usize]
+                    .cache
+                    .orient4_filter(self.row(c))
+                    .is_none(),
+            );
+            let triangle = &mut self.triangles[t as usize];
+            triangle.neighbors[1] = after;
+            triangle.flat |= flat << 1;
+            let triangle = &mut self.triangles[after as usize];
+            triangle.neighbors[2] = t;
+            triangle.flat |= flat << 2;
         }
-        for &t in &self.created {
-            let a = self.triangles[t as usize].corners[0];
+        for &(a, ..) in &self.horizon {
             self.starting_at[a as usize] = UNSET;
         }
         self.last = *self.created.last().expect("bug: empty horizon");
@@ -322,20 +336,39 @@ impl Triangulation {
 
     /// A triangle that sees `p` strictly, or `None` when `p` is inside the hull or on it.
     ///
-    /// Walk from the newest triangle towards `p` as seen from the interior reference point
-    /// `v`: leave a triangle across an edge whose plane through `v` separates the triangle from
-    /// `p`. When no edge does, `p` is in the closed cone from `v` over this triangle; if `p` is
-    /// outside, the ray from `v` to `p` leaves the hull through this triangle, so the triangle
-    /// sees `p`: one exact test decides. On the way, a triangle that the floating-point filter
-    /// alone proves visible ends the walk early (coplanar triangles, whose test is exactly zero,
-    /// cost no exact evaluation). Random edge order breaks the cycles a visibility walk can
-    /// run into; a step cap falls back to a full scan.
+    /// First the newest triangles, by the filter alone; then the walk, from the one of them
+    /// that `p` is least far beneath by the filter's estimate (the newest triangle at first).
+    ///
+    /// Walk towards `p` as seen from the interior reference point `v`: leave a triangle across an
+    /// edge whose plane through `v` separates the triangle from `p`. When no edge does, `p` is in
+    /// the closed cone from `v` over this triangle; if `p` is outside, the ray from `v` to `p`
+    /// leaves the hull through this triangle, so the triangle sees `p`: one exact test decides. On
+    /// the way, a triangle that the floating-point filter alone proves visible ends the walk early
+    /// (coplanar triangles, whose test is exactly zero, cost no exact evaluation). Random edge
+    /// order breaks the cycles a visibility walk can run into; a step cap falls back to a full
+    /// scan.
     fn find_visible(&mut self, p: u32) -> Option<u32> {
         let cap = self
             .walk_limit
             .unwrap_or_else(|| 64 + 4 * (self.triangles.len() as f64).sqrt() as usize);
-        let line = self.reference.line(&self.rows[p as usize]);
+        // The previous insertion's new triangles are in cache and around the previous point,
+        // which the insertion order puts near `p`: one that the filter alone proves to see `p`
+        // spares the walk.
+        let d = self.row(p);
         let mut t = self.last;
+        let mut nearest = f64::INFINITY;
+        for &u in &self.created {
+            let cache = &self.triangles[u as usize].cache;
+            if cache.orient4_filter(d) == Some(Sign::Negative) {
+                return Some(u);
+            }
+            // Otherwise the walk starts where p is least far beneath (a heuristic).
+            let estimate = cache.estimate(d);
+            if estimate < nearest {
+                (t, nearest) = (u, estimate);
+            }
+        }
+        let line = self.reference.line(d);
         let mut entered_by = 3;
         for _ in 0..cap {
             let filter = self.triangles[t as usize].cache.orient4_filter(self.row(p));
