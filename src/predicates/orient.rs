@@ -104,13 +104,15 @@ pub struct Orient4Cache {
 // most 2 additions, so |cofactor~_j - cofactor_j| <= gamma(5) perm_j, with perm_j the sum of the
 // absolute values of its 6 monomials a_i b_k c_l (i, k, l the columns other than j, in every
 // order). Over j these are the 24 monomials with three distinct columns, all terms of the
-// product of the 1-norms, so sum_j perm_j <= |a|_1 |b|_1 |c|_1; that product, evaluated with 3
-// additions per norm and 2 multiplications of non-negative terms, undercuts the exact one by at
-// most the factor (1 - gamma(5)). The dot product with y adds gamma(4) sum |y_j cofactor~_j|.
-// With |y_j| <= 2 the total is at most
-// 2 (gamma(4) sum_j |cofactor~_j| + gamma(5) |a|_1~ |b|_1~ |c|_1~ / (1 - gamma(5))).
-// The 1-norms overestimate the perm_j sum by a small factor only, and spare the 24 products of
-// the per-cofactor sums.
+// product of the 1-norms, so sum_j perm_j <= |a|_1 |b|_1 |c|_1. That product, evaluated from
+// non-negative terms (pairwise sums of 4, then 2 multiplications: 8 roundings on any path),
+// undercuts the exact one by at most the factor (1 - gamma(8)). The dot product with y adds
+// gamma(4) sum |y_j cofactor~_j|. With |y_j| <= 2 the total is at most
+// 2 (gamma(4) sum_j |cofactor~_j| + gamma(5) |a|_1~ |b|_1~ |c|_1~ / (1 - gamma(8))), which the
+// constants below cover: their margins of 1.0001 (and the one in `new`) exceed the few
+// roundings of the bound's own evaluation and the gap between 1 - gamma(5) and 1 - gamma(8) by
+// eleven orders of magnitude. The 1-norms overestimate the perm_j sum by a small factor only,
+// and spare the 24 products of the per-cofactor sums.
 const COFACTOR_BOUND: f64 = gamma(5) / (1.0 - gamma(5)) * 1.0001;
 const DOT4_BOUND: f64 = gamma(4) * 1.0001;
 
