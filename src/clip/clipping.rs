@@ -16,7 +16,9 @@
 //!    once.
 //! 3. [`Polytope::trace_new_face`]: a walk around the boundary of the new face `e`. Its
 //!    vertices are the `On` vertices (every one of them lies on that boundary and has an `Out`
-//!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex.
+//!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex. The run of
+//!    half-edges an `On` vertex keeps is found from its two ends next to the cut side, without
+//!    walking the run (it can hold almost all of a high-degree vertex's half-edges).
 //! 4. [`Polytope::release_cut`]: the `Out` vertices go back to the free list.
 //! 5. [`Polytope::stitch`]: every boundary vertex keeps its run of half-edges towards `In`
 //!    neighbours and gains two half-edges on face `e`, linked to its neighbours along the
@@ -25,7 +27,7 @@
 //!    existing edge lying in plane `e` is kept and relabelled as an edge of face `e`, so no
 //!    zero-length edge and no zero angle is ever made.
 
-use super::polytope::Polytope;
+use super::polytope::{Polytope, FREE};
 use crate::predicates::{orient4, InteriorReference, Row, Sign};
 
 /// Where a vertex lies with respect to the clipping plane.
@@ -202,7 +204,7 @@ impl Polytope {
     /// pairs from the cut set to `On` vertices (pairs towards `In` vertices become the kept
     /// half-edges of new vertices). Returns the first boundary entry of the new face: the
     /// first cut edge (in scan order) that leads to an `In` vertex, else the last `On`
-    /// neighbour met (see [`Polytope::on_entry`]).
+    /// neighbour met, from its half-edge back to the cut set (see [`Polytope::on_entry`]).
     fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) -> Entry {
         let generation = scratch.generation;
         scratch.cut.clear();
@@ -228,7 +230,7 @@ impl Polytope {
                     }
                     Side::On => {
                         self.free_pairs.push(h & !1);
-                        last_on = Some(w);
+                        last_on = Some(h ^ 1);
                     }
                     Side::In => {
                         first_in.get_or_insert(h);
@@ -271,26 +273,24 @@ impl Polytope {
         }
     }
 
-    /// The `On` neighbour `vertex` of the cut set, entered at the start of its run of
-    /// half-edges towards `In` neighbours.
-    fn on_entry(&mut self, generation: u32, rows: &[Row], e: u32, vertex: u32) -> Entry {
-        let first = self.first(vertex);
-        let mut previous_in = {
-            let last = self.half_edges(vertex).last().expect("bug: an empty cycle");
-            self.side(generation, rows, self.across(last), e) == Side::In
-        };
-        let mut h = first;
+    /// The `On` vertex of half-edge `cut_side` (towards an `Out` neighbour), entered at the
+    /// start of its run of half-edges towards `In` neighbours.
+    ///
+    /// Around an `On` vertex the half-edges towards `In` neighbours are consecutive, and so are
+    /// the others (the cut side: towards `Out` neighbours and along plane `e`), since plane `e`
+    /// meets the vertex's convex cone of edges in a line. So the run starts right after the cut
+    /// side, found by walking the cut side only: the run can be as long as the vertex's degree.
+    fn on_entry(&mut self, generation: u32, rows: &[Row], e: u32, cut_side: u32) -> Entry {
+        let mut h = cut_side;
         loop {
-            let is_in = self.side(generation, rows, self.across(h), e) == Side::In;
-            if is_in && !previous_in {
+            h = self.next(h);
+            assert_ne!(h, cut_side, "bug: an On vertex with no In neighbour");
+            if self.side(generation, rows, self.across(h), e) == Side::In {
                 return Entry::On {
-                    vertex,
+                    vertex: self.edges[h as usize].vertex,
                     kept_first: h,
                 };
             }
-            previous_in = is_in;
-            h = self.next(h);
-            assert_ne!(h, first, "bug: an On vertex with no In neighbour");
         }
     }
 
@@ -319,15 +319,17 @@ impl Polytope {
                     self.side(generation, rows, self.across(kept_first), e),
                     Side::In
                 );
-                let mut kept_last = kept_first;
-                loop {
-                    let following = self.next(kept_last);
-                    if self.side(generation, rows, self.across(following), e) != Side::In {
-                        break;
+                // The cut side of `vertex` precedes `kept_first` (see `on_entry`): walking it
+                // backwards finds the end of the kept run without walking the run.
+                let mut out = self.prev(kept_first);
+                debug_assert_ne!(self.side(generation, rows, self.across(out), e), Side::In);
+                let kept_last = loop {
+                    let before = self.prev(out);
+                    if self.side(generation, rows, self.across(before), e) == Side::In {
+                        break before;
                     }
-                    kept_last = following;
-                }
-                let out = self.next(kept_last);
+                    out = before;
+                };
                 let neighbour = self.across(out);
                 let on_link = self.side(generation, rows, neighbour, e) == Side::On;
                 let element = Element {
@@ -376,7 +378,7 @@ impl Polytope {
     /// Stage 4: free the `Out` vertices (their half-edge pairs were listed in stage 2).
     fn release_cut(&mut self, scratch: &Scratch) {
         for &v in &scratch.cut {
-            self.vertices[v as usize].first = super::polytope::FREE;
+            self.vertices[v as usize].first = FREE;
             self.free_vertices.push(v);
         }
     }
@@ -413,8 +415,11 @@ impl Polytope {
             self.edges[out as usize].vertex = v;
             self.edges[into as usize].vertex = v;
             self.edges[element.kept_last as usize].next = out;
+            self.edges[out as usize].prev = element.kept_last;
             self.edges[out as usize].next = into;
+            self.edges[into as usize].prev = out;
             self.edges[into as usize].next = element.kept_first;
+            self.edges[element.kept_first as usize].prev = into;
             self.vertices[v as usize].first = element.kept_first;
             if element.vertex.is_some() {
                 // The cycle of an On vertex changed: kept_last, out, into are consecutive.

@@ -6,13 +6,13 @@
 //! `j` of the vertex is the polytope edge that leaves it between faces `f_j` and `f_{j+1}`
 //! (in the dual: the hull edge from corner `f_j` to corner `f_{j+1}`).
 //!
-//! Below, `start[h]`, `next[h]` and `vertex[h]` are the fields of half-edge record `edges[h]`,
+//! Below, `start[h]`, `next[h]`, `prev[h]` and `vertex[h]` are the fields of half-edge record `edges[h]`,
 //! `first[v]` that of vertex record `vertices[v]`.
 //!
 //! Invariants (checked by [`Polytope::check`] in tests):
 //! - the twin of half-edge `h` is `h ^ 1`: the same polytope edge seen from its other end;
 //! - `vertex[next[h]] == vertex[h]`, and following `next` from `first[v]` runs once around the
-//!   cycle of `v` (at least three half-edges) and back;
+//!   cycle of `v` (at least three half-edges) and back; `prev[next[h]] == h`;
 //! - the edge's faces agree at both ends: `start[h ^ 1] == start[next[h]]` (the face after the
 //!   edge at one end is the face before it at the other), so `vertex[h ^ 1] != vertex[h]`;
 //! - no three consecutive planes of a cycle share a line (no face has a zero angle at a vertex,
@@ -49,6 +49,9 @@ pub(super) struct HalfEdge {
     pub(super) start: u32,
     /// The next half-edge counter-clockwise around the same vertex.
     pub(super) next: u32,
+    /// The previous half-edge around the same vertex, so that a clip can walk from the cut
+    /// side of a vertex to the end of its kept half-edges without walking all of them.
+    pub(super) prev: u32,
     /// The vertex that owns the half-edge.
     pub(super) vertex: u32,
 }
@@ -94,7 +97,9 @@ impl Polytope {
                 halves.push(h);
             }
             for j in 0..halves.len() {
-                polytope.edges[halves[j] as usize].next = halves[(j + 1) % halves.len()];
+                let following = halves[(j + 1) % halves.len()];
+                polytope.edges[halves[j] as usize].next = following;
+                polytope.edges[following as usize].prev = halves[j];
             }
             polytope.vertices[v as usize].first = halves[0];
         }
@@ -168,6 +173,12 @@ impl Polytope {
     #[inline]
     pub(super) fn next(&self, h: u32) -> u32 {
         self.edges[h as usize].next
+    }
+
+    /// The half-edge before `h` around its vertex.
+    #[inline]
+    pub(super) fn prev(&self, h: u32) -> u32 {
+        self.edges[h as usize].prev
     }
 
     /// One half-edge of vertex `v`.
@@ -284,6 +295,9 @@ impl Polytope {
                 used[h as usize] = true;
                 if self.edges[h as usize].vertex != v {
                     problems.push(format!("half-edge {h} in the cycle of {v} names another"));
+                }
+                if self.prev(self.next(h)) != h {
+                    problems.push(format!("half-edge {h}: prev of its next is not itself"));
                 }
                 let twin = h ^ 1;
                 if self.start(twin) != self.start(self.next(h))
