@@ -8,7 +8,10 @@
 //! 1. [`Polytope::find_cut_vertex`]: a greedy ascent of `f(y) = y . (P_e* - v)` over the vertex
 //!    graph, from a vertex near the previous clip, stopping at the first `Out` vertex; a vertex
 //!    with no strictly increasing edge is the maximum of `f`, so if it is not `Out`, plane `e`
-//!    cuts nothing.
+//!    cuts nothing. The ascent starts at a vertex of degree 3 when the previous new face has
+//!    one, and scans each vertex's half-edges outward from its first one, which at a vertex of
+//!    the previous new face is next to that face: near the previous clip, where the next one
+//!    tends to lie, so a vertex of high degree is not scanned through.
 //! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
 //!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
 //!    On the way it lists the half-edge pairs the clip frees (the free list is not read again
@@ -58,7 +61,8 @@ impl Side {
 pub(super) enum Clip {
     /// No vertex is cut off: the plane's cell is empty and the polytope is unchanged.
     Missed,
-    /// The polytope changed; `vertex` lies on the new face.
+    /// The polytope changed; `vertex` lies on the new face, and has degree 3 if the new face
+    /// has a new vertex.
     Cut { vertex: u32 },
 }
 
@@ -182,7 +186,7 @@ impl Polytope {
             if self.side(generation, rows, v, e) == Side::Out {
                 return Some(v);
             }
-            for h in self.half_edges(v) {
+            for h in self.half_edges_outward(v) {
                 if back == Some(h) {
                     continue;
                 }
@@ -383,7 +387,9 @@ impl Polytope {
         }
     }
 
-    /// Stage 5: link the boundary vertices into the new face `e`; returns one of them.
+    /// Stage 5: link the boundary vertices into the new face `e`; returns one of them, a new
+    /// vertex (of degree 3) when there is one: the next ascent scans the half-edges of the
+    /// vertex it starts from, and an `On` vertex can have any degree.
     fn stitch(&mut self, scratch: &mut Scratch, e: u32) -> u32 {
         let count = scratch.elements.len();
         debug_assert!(count >= 3, "bug: a new face with fewer than 3 vertices");
@@ -398,7 +404,7 @@ impl Polytope {
             self.edges[(out ^ 1) as usize].start = e;
             scratch.links.push([out, out ^ 1]);
         }
-        let mut any = 0;
+        let mut hint = FREE;
         for i in 0..count {
             let element = scratch.elements[i];
             let out = scratch.links[i][0];
@@ -425,8 +431,10 @@ impl Polytope {
                 // The cycle of an On vertex changed: kept_last, out, into are consecutive.
                 self.vertices[v as usize].planes = [self.start(element.kept_last), element.exit, e];
             }
-            any = v;
+            if hint == FREE || element.vertex.is_none() {
+                hint = v;
+            }
         }
-        any
+        hint
     }
 }

@@ -12,7 +12,7 @@
 //! artificial bounding plane exists, so none can survive into the output. The remaining planes
 //! are clipped in a biased randomised order along a Hilbert curve ([`SpatialOrder`], whose
 //! local ids number the planes here), each search starting at a vertex of the previous new
-//! face, so the walks stay short.
+//! face (of degree 3 when it has one), so the walks stay short.
 //!
 //! Lower-dimensional dual sets are handled by [`flat`]: a single plane, a segment (a slab), and
 //! a polygon (a prism over a polygon, clipped in two dimensions).

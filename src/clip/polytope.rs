@@ -153,6 +153,7 @@ impl Polytope {
     }
 
     /// The half-edges of vertex `v`, counter-clockwise from `first[v]`.
+    #[cfg(test)]
     pub(super) fn half_edges(&self, v: u32) -> HalfEdges<'_> {
         let first = self.vertices[v as usize].first;
         debug_assert_ne!(first, FREE, "bug: walking a free vertex");
@@ -160,6 +161,21 @@ impl Polytope {
             edges: &self.edges,
             first,
             current: Some(first),
+        }
+    }
+
+    /// The half-edges of vertex `v` outward from `first[v]`, alternately after and before it:
+    /// a scan for one half-edge with some property that lies near `first[v]` on either side
+    /// stops after a few steps, even at a vertex of high degree.
+    pub(super) fn half_edges_outward(&self, v: u32) -> Outward<'_> {
+        let first = self.vertices[v as usize].first;
+        debug_assert_ne!(first, FREE, "bug: walking a free vertex");
+        Outward {
+            edges: &self.edges,
+            forward: first,
+            backward: self.prev(first),
+            turn_back: false,
+            done: false,
         }
     }
 
@@ -362,12 +378,14 @@ impl Lane {
 }
 
 /// Iterator over the half-edges of one vertex.
+#[cfg(test)]
 pub(super) struct HalfEdges<'a> {
     edges: &'a [HalfEdge],
     first: u32,
     current: Option<u32>,
 }
 
+#[cfg(test)]
 impl Iterator for HalfEdges<'_> {
     type Item = u32;
 
@@ -376,6 +394,42 @@ impl Iterator for HalfEdges<'_> {
         let h = self.current?;
         let following = self.edges[h as usize].next;
         self.current = (following != self.first).then_some(following);
+        Some(h)
+    }
+}
+
+/// Iterator over the half-edges of one vertex, outward from its first one both ways.
+pub(super) struct Outward<'a> {
+    edges: &'a [HalfEdge],
+    /// The half-edges not yet met are `forward ..= backward` (following `next`).
+    forward: u32,
+    backward: u32,
+    /// Whether `backward` is the next one to give.
+    turn_back: bool,
+    done: bool,
+}
+
+impl Iterator for Outward<'_> {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        if self.done {
+            return None;
+        }
+        let h = if self.turn_back {
+            self.backward
+        } else {
+            self.forward
+        };
+        if self.forward == self.backward {
+            self.done = true;
+        } else if self.turn_back {
+            self.backward = self.edges[h as usize].prev;
+        } else {
+            self.forward = self.edges[h as usize].next;
+        }
+        self.turn_back = !self.turn_back;
         Some(h)
     }
 }
