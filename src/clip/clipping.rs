@@ -100,6 +100,20 @@ pub(super) struct Element {
     exit_link: Option<u32>,
 }
 
+#[cfg(test)]
+thread_local! {
+    /// In tests: the work of the clips run on this thread, in side evaluations and half-edge
+    /// visits, so that a test can bound it without timing anything.
+    pub(super) static WORK: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// One unit of [`WORK`] (nothing outside tests).
+#[inline]
+fn work() {
+    #[cfg(test)]
+    WORK.with(|w| w.set(w.get() + 1));
+}
+
 /// The largest generation a stamp holds (two bits of it are the side).
 const MAX_GENERATION: u32 = u32::MAX >> 2;
 
@@ -154,6 +168,7 @@ impl Polytope {
 
     /// The side of vertex `v` from three of its consecutive planes.
     pub(super) fn side_uncached(&self, rows: &[Row], v: u32, e: u32) -> Side {
+        work();
         let [a, b, c] = self.vertices[v as usize].planes.map(|p| &rows[p as usize]);
         match orient4(a, b, c, &rows[e as usize]) {
             Sign::Negative => Side::Out,
@@ -187,6 +202,7 @@ impl Polytope {
                 return Some(v);
             }
             for h in self.half_edges_outward(v) {
+                work();
                 if back == Some(h) {
                     continue;
                 }
@@ -221,6 +237,7 @@ impl Polytope {
             let first = self.first(v);
             let mut h = first;
             loop {
+                work();
                 let w = self.across(h);
                 let known = self.vertices[w as usize].stamp >> 2 == generation;
                 match self.side(generation, rows, w, e) {
@@ -287,6 +304,7 @@ impl Polytope {
     fn on_entry(&mut self, generation: u32, rows: &[Row], e: u32, cut_side: u32) -> Entry {
         let mut h = cut_side;
         loop {
+            work();
             h = self.next(h);
             assert_ne!(h, cut_side, "bug: an On vertex with no In neighbour");
             if self.side(generation, rows, self.across(h), e) == Side::In {
@@ -328,6 +346,7 @@ impl Polytope {
                 let mut out = self.prev(kept_first);
                 debug_assert_ne!(self.side(generation, rows, self.across(out), e), Side::In);
                 let kept_last = loop {
+                    work();
                     let before = self.prev(out);
                     if self.side(generation, rows, self.across(before), e) == Side::In {
                         break before;
@@ -363,6 +382,7 @@ impl Polytope {
     /// Every vertex met is a neighbour of an `Out` vertex, so its side is already stamped.
     fn walk_cut_face(&self, generation: u32, mut h: u32) -> Entry {
         loop {
+            work();
             let w = self.across(h);
             let stamp = self.vertices[w as usize].stamp;
             debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");

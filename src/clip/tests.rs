@@ -1,11 +1,11 @@
 //! Tests of Algorithm 1: the clipping engine alone, the ascent against floating point, and the
 //! diagrams of the degenerate families of MATH.md section 5 against brute force.
 
-use super::clipping::{Clip, Scratch};
+use super::clipping::{Clip, Scratch, WORK};
 use super::polytope::Polytope;
 use super::*;
 use crate::cap::{normalise, Cap, RadiusUnit};
-use crate::diagram::{build, Diagram, FacetComplex, Method};
+use crate::diagram::{build, compare, Diagram, FacetComplex, Method};
 use crate::predicates::{compare_proximity, orient3_minors_vanish, orient4, Row, Sign};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -679,4 +679,30 @@ fn nearly_flat_rounded_latitude_is_an_exact_thin_polytope() {
     let planes = Planes::new(&caps_from(&latitude, 0.2));
     let complex = dual_complex(&planes);
     check_complex(&planes, &complex);
+}
+
+#[test]
+fn a_vertex_of_high_degree_costs_no_work_per_clip() {
+    // k equal caps centred exactly on the equator and one at the north pole: the k equator
+    // cells all meet at the south pole, a polytope vertex on nearly every equator plane. Work
+    // proportional to its degree per clip would add up to about k^2 / 2.
+    let k = 3000;
+    let mut caps: Vec<Cap> = (0..k)
+        .map(|i| {
+            let lon = 360.0 * i as f64 / k as f64;
+            Cap::from_lon_lat(lon, 0.0, 1.0, RadiusUnit::Degrees).unwrap()
+        })
+        .collect();
+    caps.push(Cap::from_lon_lat(0.0, 90.0, 1.0, RadiusUnit::Degrees).unwrap());
+    let planes = Planes::new(&caps);
+    WORK.with(|w| w.set(0));
+    let complex = dual_complex(&planes);
+    let work = WORK.with(|w| w.get());
+    assert!(work < 40 * k as u64, "{work} units of work for {k} caps");
+    check_complex(&planes, &complex);
+    let clip = build(planes.clone(), complex, Method::Clip);
+    assert_eq!(degrees(&clip).last(), Some(&k));
+    assert!(clip.validate().is_ok());
+    let hull = crate::diagram_of_planes(planes, Method::Hull);
+    assert!(compare(&clip, &hull).is_empty());
 }
