@@ -8,7 +8,10 @@
 //! 1. [`Polytope::find_cut_vertex`]: a greedy ascent of `f(y) = y . (P_e* - v)` over the vertex
 //!    graph, from a vertex near the previous clip, stopping at the first `Out` vertex; a vertex
 //!    with no strictly increasing edge is the maximum of `f`, so if it is not `Out`, plane `e`
-//!    cuts nothing.
+//!    cuts nothing. The ascent starts at a vertex of degree 3 when the previous new face has
+//!    one, and scans each vertex's half-edges outward from its first one, which at a vertex of
+//!    the previous new face is next to that face: near the previous clip, where the next one
+//!    tends to lie, so a vertex of high degree is not scanned through.
 //! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
 //!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
 //!    On the way it lists the half-edge pairs the clip frees (the free list is not read again
@@ -16,7 +19,9 @@
 //!    once.
 //! 3. [`Polytope::trace_new_face`]: a walk around the boundary of the new face `e`. Its
 //!    vertices are the `On` vertices (every one of them lies on that boundary and has an `Out`
-//!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex.
+//!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex. The run of
+//!    half-edges an `On` vertex keeps is found from its two ends next to the cut side, without
+//!    walking the run (it can hold almost all of a high-degree vertex's half-edges).
 //! 4. [`Polytope::release_cut`]: the `Out` vertices go back to the free list.
 //! 5. [`Polytope::stitch`]: every boundary vertex keeps its run of half-edges towards `In`
 //!    neighbours and gains two half-edges on face `e`, linked to its neighbours along the
@@ -25,7 +30,7 @@
 //!    existing edge lying in plane `e` is kept and relabelled as an edge of face `e`, so no
 //!    zero-length edge and no zero angle is ever made.
 
-use super::polytope::Polytope;
+use super::polytope::{Polytope, FREE};
 use crate::predicates::{orient4, InteriorReference, Row, Sign};
 
 /// Where a vertex lies with respect to the clipping plane.
@@ -56,7 +61,8 @@ impl Side {
 pub(super) enum Clip {
     /// No vertex is cut off: the plane's cell is empty and the polytope is unchanged.
     Missed,
-    /// The polytope changed; `vertex` lies on the new face.
+    /// The polytope changed; `vertex` lies on the new face, and has degree 3 if the new face
+    /// has a new vertex.
     Cut { vertex: u32 },
 }
 
@@ -92,6 +98,20 @@ pub(super) struct Element {
     exit: u32,
     /// An existing edge in plane `e` towards the next boundary vertex (`On` to `On`), reused.
     exit_link: Option<u32>,
+}
+
+#[cfg(test)]
+thread_local! {
+    /// In tests: the work of the clips run on this thread, in side evaluations and half-edge
+    /// visits, so that a test can bound it without timing anything.
+    pub(super) static WORK: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// One unit of [`WORK`] (nothing outside tests).
+#[inline]
+fn work() {
+    #[cfg(test)]
+    WORK.with(|w| w.set(w.get() + 1));
 }
 
 /// The largest generation a stamp holds (two bits of it are the side).
@@ -148,6 +168,7 @@ impl Polytope {
 
     /// The side of vertex `v` from three of its consecutive planes.
     pub(super) fn side_uncached(&self, rows: &[Row], v: u32, e: u32) -> Side {
+        work();
         let [a, b, c] = self.vertices[v as usize].planes.map(|p| &rows[p as usize]);
         match orient4(a, b, c, &rows[e as usize]) {
             Sign::Negative => Side::Out,
@@ -180,7 +201,8 @@ impl Polytope {
             if self.side(generation, rows, v, e) == Side::Out {
                 return Some(v);
             }
-            for h in self.half_edges(v) {
+            for h in self.half_edges_outward(v) {
+                work();
                 if back == Some(h) {
                     continue;
                 }
@@ -202,7 +224,7 @@ impl Polytope {
     /// pairs from the cut set to `On` vertices (pairs towards `In` vertices become the kept
     /// half-edges of new vertices). Returns the first boundary entry of the new face: the
     /// first cut edge (in scan order) that leads to an `In` vertex, else the last `On`
-    /// neighbour met (see [`Polytope::on_entry`]).
+    /// neighbour met, from its half-edge back to the cut set (see [`Polytope::on_entry`]).
     fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) -> Entry {
         let generation = scratch.generation;
         scratch.cut.clear();
@@ -215,6 +237,7 @@ impl Polytope {
             let first = self.first(v);
             let mut h = first;
             loop {
+                work();
                 let w = self.across(h);
                 let known = self.vertices[w as usize].stamp >> 2 == generation;
                 match self.side(generation, rows, w, e) {
@@ -228,7 +251,7 @@ impl Polytope {
                     }
                     Side::On => {
                         self.free_pairs.push(h & !1);
-                        last_on = Some(w);
+                        last_on = Some(h ^ 1);
                     }
                     Side::In => {
                         first_in.get_or_insert(h);
@@ -271,26 +294,25 @@ impl Polytope {
         }
     }
 
-    /// The `On` neighbour `vertex` of the cut set, entered at the start of its run of
-    /// half-edges towards `In` neighbours.
-    fn on_entry(&mut self, generation: u32, rows: &[Row], e: u32, vertex: u32) -> Entry {
-        let first = self.first(vertex);
-        let mut previous_in = {
-            let last = self.half_edges(vertex).last().expect("bug: an empty cycle");
-            self.side(generation, rows, self.across(last), e) == Side::In
-        };
-        let mut h = first;
+    /// The `On` vertex of half-edge `cut_side` (towards an `Out` neighbour), entered at the
+    /// start of its run of half-edges towards `In` neighbours.
+    ///
+    /// Around an `On` vertex the half-edges towards `In` neighbours are consecutive, and so are
+    /// the others (the cut side: towards `Out` neighbours and along plane `e`), since plane `e`
+    /// meets the vertex's convex cone of edges in a line. So the run starts right after the cut
+    /// side, found by walking the cut side only: the run can be as long as the vertex's degree.
+    fn on_entry(&mut self, generation: u32, rows: &[Row], e: u32, cut_side: u32) -> Entry {
+        let mut h = cut_side;
         loop {
-            let is_in = self.side(generation, rows, self.across(h), e) == Side::In;
-            if is_in && !previous_in {
+            work();
+            h = self.next(h);
+            assert_ne!(h, cut_side, "bug: an On vertex with no In neighbour");
+            if self.side(generation, rows, self.across(h), e) == Side::In {
                 return Entry::On {
-                    vertex,
+                    vertex: self.edges[h as usize].vertex,
                     kept_first: h,
                 };
             }
-            previous_in = is_in;
-            h = self.next(h);
-            assert_ne!(h, first, "bug: an On vertex with no In neighbour");
         }
     }
 
@@ -319,15 +341,18 @@ impl Polytope {
                     self.side(generation, rows, self.across(kept_first), e),
                     Side::In
                 );
-                let mut kept_last = kept_first;
-                loop {
-                    let following = self.next(kept_last);
-                    if self.side(generation, rows, self.across(following), e) != Side::In {
-                        break;
+                // The cut side of `vertex` precedes `kept_first` (see `on_entry`): walking it
+                // backwards finds the end of the kept run without walking the run.
+                let mut out = self.prev(kept_first);
+                debug_assert_ne!(self.side(generation, rows, self.across(out), e), Side::In);
+                let kept_last = loop {
+                    work();
+                    let before = self.prev(out);
+                    if self.side(generation, rows, self.across(before), e) == Side::In {
+                        break before;
                     }
-                    kept_last = following;
-                }
-                let out = self.next(kept_last);
+                    out = before;
+                };
                 let neighbour = self.across(out);
                 let on_link = self.side(generation, rows, neighbour, e) == Side::On;
                 let element = Element {
@@ -357,6 +382,7 @@ impl Polytope {
     /// Every vertex met is a neighbour of an `Out` vertex, so its side is already stamped.
     fn walk_cut_face(&self, generation: u32, mut h: u32) -> Entry {
         loop {
+            work();
             let w = self.across(h);
             let stamp = self.vertices[w as usize].stamp;
             debug_assert_eq!(stamp >> 2, generation, "bug: unclassified cut neighbour");
@@ -376,12 +402,14 @@ impl Polytope {
     /// Stage 4: free the `Out` vertices (their half-edge pairs were listed in stage 2).
     fn release_cut(&mut self, scratch: &Scratch) {
         for &v in &scratch.cut {
-            self.vertices[v as usize].first = super::polytope::FREE;
+            self.vertices[v as usize].first = FREE;
             self.free_vertices.push(v);
         }
     }
 
-    /// Stage 5: link the boundary vertices into the new face `e`; returns one of them.
+    /// Stage 5: link the boundary vertices into the new face `e`; returns one of them, a new
+    /// vertex (of degree 3) when there is one: the next ascent scans the half-edges of the
+    /// vertex it starts from, and an `On` vertex can have any degree.
     fn stitch(&mut self, scratch: &mut Scratch, e: u32) -> u32 {
         let count = scratch.elements.len();
         debug_assert!(count >= 3, "bug: a new face with fewer than 3 vertices");
@@ -396,7 +424,7 @@ impl Polytope {
             self.edges[(out ^ 1) as usize].start = e;
             scratch.links.push([out, out ^ 1]);
         }
-        let mut any = 0;
+        let mut hint = FREE;
         for i in 0..count {
             let element = scratch.elements[i];
             let out = scratch.links[i][0];
@@ -413,15 +441,20 @@ impl Polytope {
             self.edges[out as usize].vertex = v;
             self.edges[into as usize].vertex = v;
             self.edges[element.kept_last as usize].next = out;
+            self.edges[out as usize].prev = element.kept_last;
             self.edges[out as usize].next = into;
+            self.edges[into as usize].prev = out;
             self.edges[into as usize].next = element.kept_first;
+            self.edges[element.kept_first as usize].prev = into;
             self.vertices[v as usize].first = element.kept_first;
             if element.vertex.is_some() {
                 // The cycle of an On vertex changed: kept_last, out, into are consecutive.
                 self.vertices[v as usize].planes = [self.start(element.kept_last), element.exit, e];
             }
-            any = v;
+            if hint == FREE || element.vertex.is_none() {
+                hint = v;
+            }
         }
-        any
+        hint
     }
 }

@@ -6,13 +6,13 @@
 //! `j` of the vertex is the polytope edge that leaves it between faces `f_j` and `f_{j+1}`
 //! (in the dual: the hull edge from corner `f_j` to corner `f_{j+1}`).
 //!
-//! Below, `start[h]`, `next[h]` and `vertex[h]` are the fields of half-edge record `edges[h]`,
+//! Below, `start[h]`, `next[h]`, `prev[h]` and `vertex[h]` are the fields of half-edge record `edges[h]`,
 //! `first[v]` that of vertex record `vertices[v]`.
 //!
 //! Invariants (checked by [`Polytope::check`] in tests):
 //! - the twin of half-edge `h` is `h ^ 1`: the same polytope edge seen from its other end;
 //! - `vertex[next[h]] == vertex[h]`, and following `next` from `first[v]` runs once around the
-//!   cycle of `v` (at least three half-edges) and back;
+//!   cycle of `v` (at least three half-edges) and back; `prev[next[h]] == h`;
 //! - the edge's faces agree at both ends: `start[h ^ 1] == start[next[h]]` (the face after the
 //!   edge at one end is the face before it at the other), so `vertex[h ^ 1] != vertex[h]`;
 //! - no three consecutive planes of a cycle share a line (no face has a zero angle at a vertex,
@@ -49,6 +49,9 @@ pub(super) struct HalfEdge {
     pub(super) start: u32,
     /// The next half-edge counter-clockwise around the same vertex.
     pub(super) next: u32,
+    /// The previous half-edge around the same vertex, so that a clip can walk from the cut
+    /// side of a vertex to the end of its kept half-edges without walking all of them.
+    pub(super) prev: u32,
     /// The vertex that owns the half-edge.
     pub(super) vertex: u32,
 }
@@ -94,7 +97,9 @@ impl Polytope {
                 halves.push(h);
             }
             for j in 0..halves.len() {
-                polytope.edges[halves[j] as usize].next = halves[(j + 1) % halves.len()];
+                let following = halves[(j + 1) % halves.len()];
+                polytope.edges[halves[j] as usize].next = following;
+                polytope.edges[following as usize].prev = halves[j];
             }
             polytope.vertices[v as usize].first = halves[0];
         }
@@ -148,6 +153,7 @@ impl Polytope {
     }
 
     /// The half-edges of vertex `v`, counter-clockwise from `first[v]`.
+    #[cfg(test)]
     pub(super) fn half_edges(&self, v: u32) -> HalfEdges<'_> {
         let first = self.vertices[v as usize].first;
         debug_assert_ne!(first, FREE, "bug: walking a free vertex");
@@ -155,6 +161,21 @@ impl Polytope {
             edges: &self.edges,
             first,
             current: Some(first),
+        }
+    }
+
+    /// The half-edges of vertex `v` outward from `first[v]`, alternately after and before it:
+    /// a scan for one half-edge with some property that lies near `first[v]` on either side
+    /// stops after a few steps, even at a vertex of high degree.
+    pub(super) fn half_edges_outward(&self, v: u32) -> Outward<'_> {
+        let first = self.vertices[v as usize].first;
+        debug_assert_ne!(first, FREE, "bug: walking a free vertex");
+        Outward {
+            edges: &self.edges,
+            forward: first,
+            backward: self.prev(first),
+            turn_back: false,
+            done: false,
         }
     }
 
@@ -168,6 +189,12 @@ impl Polytope {
     #[inline]
     pub(super) fn next(&self, h: u32) -> u32 {
         self.edges[h as usize].next
+    }
+
+    /// The half-edge before `h` around its vertex.
+    #[inline]
+    pub(super) fn prev(&self, h: u32) -> u32 {
+        self.edges[h as usize].prev
     }
 
     /// One half-edge of vertex `v`.
@@ -285,6 +312,9 @@ impl Polytope {
                 if self.edges[h as usize].vertex != v {
                     problems.push(format!("half-edge {h} in the cycle of {v} names another"));
                 }
+                if self.prev(self.next(h)) != h {
+                    problems.push(format!("half-edge {h}: prev of its next is not itself"));
+                }
                 let twin = h ^ 1;
                 if self.start(twin) != self.start(self.next(h))
                     || self.start(self.next(twin)) != self.start(h)
@@ -348,12 +378,14 @@ impl Lane {
 }
 
 /// Iterator over the half-edges of one vertex.
+#[cfg(test)]
 pub(super) struct HalfEdges<'a> {
     edges: &'a [HalfEdge],
     first: u32,
     current: Option<u32>,
 }
 
+#[cfg(test)]
 impl Iterator for HalfEdges<'_> {
     type Item = u32;
 
@@ -362,6 +394,42 @@ impl Iterator for HalfEdges<'_> {
         let h = self.current?;
         let following = self.edges[h as usize].next;
         self.current = (following != self.first).then_some(following);
+        Some(h)
+    }
+}
+
+/// Iterator over the half-edges of one vertex, outward from its first one both ways.
+pub(super) struct Outward<'a> {
+    edges: &'a [HalfEdge],
+    /// The half-edges not yet met are `forward ..= backward` (following `next`).
+    forward: u32,
+    backward: u32,
+    /// Whether `backward` is the next one to give.
+    turn_back: bool,
+    done: bool,
+}
+
+impl Iterator for Outward<'_> {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        if self.done {
+            return None;
+        }
+        let h = if self.turn_back {
+            self.backward
+        } else {
+            self.forward
+        };
+        if self.forward == self.backward {
+            self.done = true;
+        } else if self.turn_back {
+            self.backward = self.edges[h as usize].prev;
+        } else {
+            self.forward = self.edges[h as usize].next;
+        }
+        self.turn_back = !self.turn_back;
         Some(h)
     }
 }
