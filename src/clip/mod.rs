@@ -59,7 +59,7 @@ pub fn dual_complex(planes: &Planes) -> DualComplex {
     }
 }
 
-/// The first affinely independent dual points met in `order`.
+/// Affinely independent dual points to start from, or the dimension of the dual set.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Simplex {
     /// Only one distinct plane.
@@ -72,25 +72,108 @@ enum Simplex {
     Tetrahedron([u32; 4]),
 }
 
+/// The simplex of `order[0]` and the dual points farthest from its earlier corners in
+/// floating point: the farthest point and the largest triangle among the first [`SAMPLE`]
+/// points of `order`, then the largest tetrahedron over all of `rows`, each checked exactly;
+/// when a check fails, the first point of `order` that passes it, and when none does, the
+/// lower-dimensional case.
+///
+/// A fat simplex matters: its centroid is the [`InteriorReference`] of every ascent, whose
+/// edge tests are decided by the filter only as far as the centroid is from the planes of the
+/// dual points. The first independent points met in `order` can be nearly coplanar: with
+/// equal caps on a latitude circle and one cap at the pole, the first four on the circle are
+/// coplanar up to rounding, and almost every edge test fell back to exact arithmetic.
+/// Floating point only chooses here; the decisions are the exact checks.
 fn initial_simplex(rows: &[Row], order: &[u32]) -> Simplex {
     let row = |i: u32| &rows[i as usize];
-    let (a, b) = match order {
+    let a = match order {
         [] => panic!("bug: no planes to build from"),
         [a] => return Simplex::Point(*a),
-        [a, b, ..] => (*a, *b),
+        [a, ..] => *a,
     };
-    let Some(k) = (2..order.len()).find(|&k| !orient3_minors_vanish(row(a), row(b), row(order[k])))
-    else {
-        return Simplex::Segment;
+    let sample = &order[..order.len().min(SAMPLE)];
+    let pa = dual_point(row(a));
+    let b = farthest(rows, sample, |p| dot(sub(p, pa), sub(p, pa)));
+    // Distinct dual points whose rounded values all coincide with a's leave b = a.
+    let b = if b == a { order[1] } else { b };
+    let pb = dual_point(row(b));
+    let c = farthest(rows, sample, |p| {
+        let n = cross(sub(pb, pa), sub(p, pa));
+        dot(n, n)
+    });
+    let independent = |c: u32| !orient3_minors_vanish(row(a), row(b), row(c));
+    let c = if independent(c) {
+        c
+    } else {
+        match order.iter().copied().find(|&c| independent(c)) {
+            Some(c) => c,
+            None => return Simplex::Segment,
+        }
     };
-    let c = order[k];
-    match order[k + 1..]
-        .iter()
-        .find(|&&d| orient4(row(a), row(b), row(c), row(d)) != Sign::Zero)
-    {
-        Some(&d) => Simplex::Tetrahedron([a, b, c, d]),
+    let d = farthest_from_plane(rows, pa, cross(sub(pb, pa), sub(dual_point(row(c)), pa)));
+    let independent = |d: u32| orient4(row(a), row(b), row(c), row(d)) != Sign::Zero;
+    if independent(d) {
+        return Simplex::Tetrahedron([a, b, c, d]);
+    }
+    match order.iter().copied().find(|&d| independent(d)) {
+        Some(d) => Simplex::Tetrahedron([a, b, c, d]),
         None => Simplex::Triangle([a, b, c]),
     }
+}
+
+/// How many points of the insertion order [`initial_simplex`] considers for its second and
+/// third corners: its first round is a random sample spread over all points.
+const SAMPLE: usize = 1024;
+
+/// The candidate whose rounded dual point has the largest `score`, the first one on ties.
+fn farthest(rows: &[Row], candidates: &[u32], score: impl Fn([f64; 3]) -> f64) -> u32 {
+    let mut best = (candidates[0], f64::NEG_INFINITY);
+    for &i in candidates {
+        let value = score(dual_point(&rows[i as usize]));
+        if value > best.1 {
+            best = (i, value);
+        }
+    }
+    best.0
+}
+
+/// The row (local id) whose dual point is farthest, in floating point, from the plane through
+/// `p` with normal `normal`. A row's distance is `|normal . (c - t p)| / t`; the quotients are
+/// compared by cross-multiplying (`t > 0`), so the pass over all rows divides nothing.
+fn farthest_from_plane(rows: &[Row], p: [f64; 3], normal: [f64; 3]) -> u32 {
+    let (mut best, mut best_offset, mut best_t) = (0, -1.0, 1.0);
+    for (i, r) in rows.iter().enumerate() {
+        let offset = dot(
+            normal,
+            [r[0] - r[3] * p[0], r[1] - r[3] * p[1], r[2] - r[3] * p[2]],
+        )
+        .abs();
+        if offset * best_t > best_offset * r[3] {
+            (best, best_offset, best_t) = (i as u32, offset, r[3]);
+        }
+    }
+    best
+}
+
+/// The dual point `c / t` of a plane, rounded.
+fn dual_point(r: &Row) -> [f64; 3] {
+    [r[0] / r[3], r[1] / r[3], r[2] / r[3]]
+}
+
+fn sub(p: [f64; 3], q: [f64; 3]) -> [f64; 3] {
+    [p[0] - q[0], p[1] - q[1], p[2] - q[2]]
+}
+
+fn dot(p: [f64; 3], q: [f64; 3]) -> f64 {
+    p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
+}
+
+fn cross(p: [f64; 3], q: [f64; 3]) -> [f64; 3] {
+    [
+        p[1] * q[2] - p[2] * q[1],
+        p[2] * q[0] - p[0] * q[2],
+        p[0] * q[1] - p[1] * q[0],
+    ]
 }
 
 /// The tetrahedron of planes `[a, b, c, d]` clipped by every other plane of `order`.
