@@ -6,7 +6,9 @@ use super::polytope::Polytope;
 use super::*;
 use crate::cap::{normalise, Cap, RadiusUnit};
 use crate::diagram::{build, compare, Diagram, FacetComplex, Method};
-use crate::predicates::{compare_proximity, orient3_minors_vanish, orient4, Row, Sign};
+use crate::predicates::{
+    compare_proximity, exact_counts, orient3_minors_vanish, orient4, Row, Sign,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeSet;
@@ -705,4 +707,67 @@ fn a_vertex_of_high_degree_costs_no_work_per_clip() {
     assert!(clip.validate().is_ok());
     let hull = crate::diagram_of_planes(planes, Method::Hull);
     assert!(compare(&clip, &hull).is_empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Equal caps on a latitude circle: dual points coplanar exactly or up to rounding, and facets
+// with many corners, on which the clips once went quadratic.
+
+/// `n` caps on latitude `lat` (degrees), equally spaced in longitude, of radius 1 degree (or
+/// 0.5 to 1.5 degrees when `varied`), and one more at the north pole when `pole`.
+fn latitude_circle(n: usize, lat: f64, pole: bool, varied: bool) -> Vec<Cap> {
+    let mut rng = ChaCha8Rng::seed_from_u64(81);
+    let mut caps: Vec<Cap> = (0..n)
+        .map(|k| {
+            let radius = if varied { rng.gen_range(0.5..1.5) } else { 1.0 };
+            let lon = 360.0 * k as f64 / n as f64;
+            Cap::from_lon_lat(lon, lat, radius, RadiusUnit::Degrees).unwrap()
+        })
+        .collect();
+    if pole {
+        caps.push(Cap::from_lon_lat(0.0, 90.0, 1.0, RadiusUnit::Degrees).unwrap());
+    }
+    caps
+}
+
+#[test]
+fn latitude_circles_clip_in_bounded_work_and_agree_with_the_hull() {
+    let n = 2000;
+    for (lat, pole, varied) in [
+        (30.0, true, false),
+        (60.0, true, false),
+        (89.9, true, false),
+        (10.0, true, true),
+        (0.001, false, false),
+        (30.0, false, false),
+    ] {
+        let name = format!("latitude {lat}, pole {pole}, varied radii {varied}");
+        let caps = latitude_circle(n, lat, pole, varied);
+        let planes = Planes::new(&caps);
+        let work_before = WORK.with(|w| w.get());
+        let exact_before = exact_counts();
+        let complex = dual_complex(&planes);
+        let work = WORK.with(|w| w.get()) - work_before;
+        let exact = exact_counts().since(&exact_before);
+        // Bounded work and exact fallbacks per cap: now 22 to 41 units of work (side
+        // evaluations and half-edge visits, growing slowly with n), up to 19 fallbacks; the
+        // clips once went quadratic here (about n / 2 units per cap).
+        assert!(
+            work < 80 * n as u64,
+            "{name}: {work} side evaluations and visits"
+        );
+        assert!(
+            exact.orient4 + exact.reference < 40 * n as u64,
+            "{name}: {exact:?}"
+        );
+        let clip = build(planes, complex, Method::Clip);
+        let hull_planes = Planes::new(&caps);
+        let hull_complex = crate::hull::dual_complex(&hull_planes);
+        let hull = build(hull_planes, hull_complex, Method::Hull);
+        for diagram in [&clip, &hull] {
+            assert_eq!(diagram.validate(), Ok(()), "{name}");
+        }
+        assert_eq!(compare(&clip, &hull), Vec::new(), "{name}");
+        assert_eq!(clip.nonempty_count(), caps.len(), "{name}");
+    }
 }
