@@ -5,7 +5,7 @@
 //! each column is shifted to its smallest exponent: a positive power-of-two factor per column
 //! changes no sign, and afterwards every entry is an integer.
 
-use rug::Integer;
+use rug::{Integer, Rational};
 
 /// `mantissa * 2^exponent`, exactly.
 #[derive(Clone, Debug)]
@@ -71,6 +71,19 @@ impl Dyadic {
             mantissa: a + b,
             exponent: e,
         }
+    }
+
+    pub fn sub(&self, other: &Dyadic) -> Dyadic {
+        self.add(&Dyadic {
+            mantissa: Integer::from(-&other.mantissa),
+            exponent: other.exponent,
+        })
+    }
+
+    /// An f64 within one unit in the last place of the value (rounded towards zero, or to a
+    /// neighbouring subnormal).
+    pub fn to_f64(&self) -> f64 {
+        (Rational::from(&self.mantissa) << self.exponent as i32).to_f64()
     }
 
     /// The integer `self * 2^(-base)`; `base` must not exceed the exponent of a non-zero value.

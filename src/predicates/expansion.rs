@@ -1,5 +1,7 @@
 //! Exact `orient4` in floating-point expansions (sums of non-overlapping f64 components),
-//! the stage between the filter and rug: no allocation, a few hundred flops.
+//! the stage between the filter and rug: no allocation, a few hundred flops. The same
+//! determinant plus an offset, against a margin, is the middle stage of
+//! `InteriorReference::orient`.
 //!
 //! An expansion is a list of f64 components of increasing magnitude, no two overlapping in
 //! their bits, whose exact sum is the value; its sign is the sign of its largest component.
@@ -7,10 +9,11 @@
 //! keep every result exact as long as nothing underflows or overflows, which the range guard
 //! of [`orient4_expansion`] ensures.
 
-use super::{Row, Sign};
+use super::{gamma, Row, Sign};
 
-/// Longest expansion of a 4x4 determinant: six products of two 4-component minors.
-const CAPACITY: usize = 6 * 32;
+/// Longest expansion of a 4x4 determinant (six products of two 4-component minors), plus one
+/// component for an offset.
+const CAPACITY: usize = 6 * 32 + 1;
 
 /// Nonzero entries outside `[2^-120, 2^10]` in magnitude may underflow or overflow below.
 /// Inside it every component is a multiple of 2^-688 and below 2^60, so the arithmetic is exact.
@@ -117,6 +120,37 @@ fn minor(a: &Row, b: &Row, j: usize, k: usize) -> Expansion<4> {
 /// The exact sign of `det [a; b; c; d]`, or `None` when an entry is outside the range in
 /// which the expansion arithmetic is exact (the caller then uses rug).
 pub(super) fn orient4_expansion(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
+    let mut det = Expansion::new();
+    det4(a, b, c, d, &mut det)?;
+    Some(det.sign())
+}
+
+/// The sign of `det [a; b; c; d] + x + y`, the same for every `|y| <= margin`: `None` when the
+/// exact `det [a; b; c; d] + x` is not certainly farther from zero than `margin`, or when an
+/// entry is outside the range of [`orient4_expansion`].
+pub(super) fn orient4_expansion_plus(
+    a: &Row,
+    b: &Row,
+    c: &Row,
+    d: &Row,
+    x: f64,
+    margin: f64,
+) -> Option<Sign> {
+    let mut det = Expansion::new();
+    det4(a, b, c, d, &mut det)?;
+    det.grow(x);
+    let (top, rest) = det.parts().split_last().expect("bug: an empty expansion");
+    // The components are non-overlapping, so |det - top| <= sum |rest|, and the computed sum of
+    // these non-negative terms is within gamma(len) of the exact one; 1.0001 covers the
+    // rounding of the comparison's right-hand side.
+    let rest: f64 = rest.iter().map(|part| part.abs()).sum();
+    let certain = (margin + rest * (1.0 + gamma(det.len as u32))) * 1.0001;
+    (top.abs() > certain).then(|| Sign::of(*top))
+}
+
+/// `det = det [a; b; c; d]` (`det` must be empty), or `None` when an entry is out of range.
+/// Written in place: returned by value, the expansion was copied on every call.
+fn det4(a: &Row, b: &Row, c: &Row, d: &Row, det: &mut Expansion<CAPACITY>) -> Option<()> {
     let in_range = |x: f64| x == 0.0 || (SMALLEST..=LARGEST).contains(&x.abs());
     if ![a, b, c, d]
         .iter()
@@ -133,7 +167,6 @@ pub(super) fn orient4_expansion(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Si
         (1, 3, 0, 2, -1.0),
         (2, 3, 0, 1, 1.0),
     ];
-    let mut det: Expansion<CAPACITY> = Expansion::new();
     for (j, k, l, m, sign) in PAIRS {
         let ab = minor(a, b, j, k);
         let cd = minor(c, d, l, m);
@@ -141,7 +174,7 @@ pub(super) fn orient4_expansion(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Si
             det.add_product(&ab, sign * part);
         }
     }
-    Some(det.sign())
+    Some(())
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 //!    `det [(a,1); (b,1); (c,1); (d,1)] = -det [b - a; c - a; d - a]`.
 
 use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
-use super::expansion::orient4_expansion;
+use super::expansion::{orient4_expansion, orient4_expansion_plus};
 use super::{count_exact, decide, gamma, Counter, Row, Sign, U, UNDERFLOW_GUARD};
 use rug::Integer;
 
@@ -26,6 +26,14 @@ const ORIENT4_BOUND: f64 = gamma(10) / (1.0 - gamma(10)) * 1.0001;
 /// The filter stage of [`orient4`]: `Some(sign)` when the f64 evaluation is certain.
 #[inline]
 pub fn orient4_filter(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
+    let (det, perm) = orient4_terms(a, b, c, d);
+    decide(det, ORIENT4_BOUND * perm + UNDERFLOW_GUARD)
+}
+
+/// `det [a; b; c; d]` in f64, and the sum of the absolute values of its monomials in f64: see
+/// [`ORIENT4_BOUND`] for what they bound.
+#[inline(always)]
+fn orient4_terms(a: &Row, b: &Row, c: &Row, d: &Row) -> (f64, f64) {
     let m01 = a[0] * b[1] - a[1] * b[0];
     let m02 = a[0] * b[2] - a[2] * b[0];
     let m03 = a[0] * b[3] - a[3] * b[0];
@@ -54,7 +62,7 @@ pub fn orient4_filter(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
     let pn13 = p(c[1], d[3], c[3], d[1]);
     let pn23 = p(c[2], d[3], c[3], d[2]);
     let perm = pm01 * pn23 + pm02 * pn13 + pm03 * pn12 + pm12 * pn03 + pm13 * pn02 + pm23 * pn01;
-    decide(det, ORIENT4_BOUND * perm + UNDERFLOW_GUARD)
+    (det, perm)
 }
 
 /// The exact stage of [`orient4`].
@@ -230,6 +238,11 @@ pub struct InteriorReference {
     /// `v_h prod_k t_k = sum_k (prod_{l != k} t_l) h_k`, exactly: a dyadic row with the
     /// direction of `v_h` (the positive factor changes no sign), for the exact stage.
     scaled: [Dyadic; 4],
+    /// `scaled = lead + second + rest` with `|rest_j| <= tail_j`: its two leading f64 parts
+    /// (about 106 bits), for the expansion stage.
+    lead: Row,
+    second: Row,
+    tail: Row,
 }
 
 // v_h_j = sum_k h_kj / t_k: each quotient is rounded once and the sum of four adds three
@@ -270,10 +283,29 @@ impl InteriorReference {
                 scaled[j] = scaled[j].add(&weight.mul(&Dyadic::from_f64(row[j])));
             }
         }
+        let mut parts = [[0.0; 4]; 3];
+        for (j, value) in scaled.iter().enumerate() {
+            let lead = value.to_f64();
+            let rest = value.sub(&Dyadic::from_f64(lead));
+            let second = rest.to_f64();
+            let rest = rest.sub(&Dyadic::from_f64(second));
+            // to_f64 rounds towards zero, so the next f64 up bounds |rest|.
+            let tail = Dyadic {
+                mantissa: rest.mantissa.abs(),
+                exponent: rest.exponent,
+            }
+            .to_f64()
+            .next_up();
+            [parts[0][j], parts[1][j], parts[2][j]] = [lead, second, tail];
+        }
+        let [lead, second, tail] = parts;
         InteriorReference {
             approx,
             error,
             scaled,
+            lead,
+            second,
+            tail,
         }
     }
 
@@ -292,8 +324,33 @@ impl InteriorReference {
         decide(det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD)
     }
 
-    /// The exact stage of [`InteriorReference::orient`].
+    /// The exact stage of [`InteriorReference::orient`]: floating-point expansions decide it
+    /// without allocation unless it is within about 2^-104 of zero relative to its terms (or an
+    /// entry is outside the expansions' range); integer arithmetic in rug otherwise.
     pub fn orient_exact(&self, a: &Row, b: &Row, d: &Row) -> Sign {
+        self.orient_expansion(a, b, d)
+            .unwrap_or_else(|| self.orient_integer(a, b, d))
+    }
+
+    /// The expansion part of [`InteriorReference::orient_exact`], `None` when it cannot decide.
+    ///
+    /// `det [a; b; scaled; d] = det [a; b; lead; d] + D + R` with `D = det [a; b; second; d]`
+    /// and `R = det [a; b; rest; d]`. The first term is computed exactly. `D` is evaluated as in
+    /// [`orient4_filter`], within `ORIENT4_BOUND * perm + UNDERFLOW_GUARD` of its value. `|R|`
+    /// is at most the sum of the absolute values of the monomials of `det [a; b; tail; d]`,
+    /// whose f64 evaluation (all terms non-negative) undercuts it by at most the factor
+    /// `1 - gamma(10)`, plus `UNDERFLOW_GUARD` for products that underflow.
+    pub(super) fn orient_expansion(&self, a: &Row, b: &Row, d: &Row) -> Option<Sign> {
+        let (second, second_perm) = orient4_terms(a, b, &self.second, d);
+        let (_, tail_perm) = orient4_terms(a, b, &self.tail, d);
+        let margin =
+            (ORIENT4_BOUND * second_perm + tail_perm / (1.0 - gamma(10)) + 2.0 * UNDERFLOW_GUARD)
+                * 1.0001;
+        orient4_expansion_plus(a, b, &self.lead, d, second, margin)
+    }
+
+    /// [`InteriorReference::orient_exact`] in rug integers on the dyadic values.
+    pub(super) fn orient_integer(&self, a: &Row, b: &Row, d: &Row) -> Sign {
         let mut matrix = dyadic_rows(&[a, b, a, d]);
         matrix[2] = self.scaled.clone();
         let rows = integer_columns(&matrix);

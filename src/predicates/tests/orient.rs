@@ -371,6 +371,55 @@ fn reference_random_and_near_degenerate() {
 }
 
 #[test]
+fn reference_expansion_stage_decides_near_degenerate_rows() {
+    // Nearly flat references and rows nearly in the plane of a, b and the reference point,
+    // as with equal caps on a latitude circle: the filter abstains, the expansion stage must
+    // decide nearly all of them, correctly, and defer the exact zeros.
+    let mut rng = rng(34);
+    let (mut abstained, mut decided) = (0, 0);
+    for trial in 0..400 {
+        let flat = trial % 2 == 0;
+        // Flat: dual points at heights 0.5 / 0.9 up to a few ulps (only the cap rows differ).
+        let reference = reference_rows(&mut rng, |rng| {
+            let c = random_cap(rng);
+            if flat {
+                let ulps = f64::from(rng.gen_range(-4i32..=4)) * f64::EPSILON;
+                [c[0], c[1], 0.5 * (1.0 + ulps), 0.9]
+            } else {
+                c
+            }
+        });
+        let interior = InteriorReference::new(reference);
+        let (a, b) = (random_cap(&mut rng), random_cap(&mut rng));
+        let v: Row = std::array::from_fn(|j| reference.iter().map(|r| r[j] / r[3]).sum());
+        let scale = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let (x, y) = (rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
+        let z = rng.gen_range(-0.5..0.5) / scale;
+        let d: Row = std::array::from_fn(|j| x * a[j] + y * b[j] + z * v[j]);
+        let expected = expected_reference_orient(&reference, &a, &b, &d);
+        if interior.orient_filter(&a, &b, &d).is_some() {
+            continue;
+        }
+        abstained += 1;
+        if let Some(sign) = interior.orient_expansion(&a, &b, &d) {
+            decided += 1;
+            assert_eq!(sign, expected, "expansion stage on {:?}", [a, b, d]);
+        }
+        assert_eq!(interior.orient_integer(&a, &b, &d), expected);
+        // An exact zero: the rows a, b, a.
+        assert_eq!(interior.orient_expansion(&a, &b, &a), None);
+    }
+    assert!(
+        abstained > 100,
+        "the filter must abstain often ({abstained})"
+    );
+    assert!(
+        decided * 10 > abstained * 9,
+        "{decided} of {abstained} decided"
+    );
+}
+
+#[test]
 fn reference_caps_near_right_angle() {
     let mut rng = rng(32);
     let near_right_angle = |rng: &mut ChaCha8Rng| {
