@@ -207,9 +207,9 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     let local_count = generators.len();
     let facet_count = facets.facet_count();
 
-    // The kept tables are allocated before the temporary ones, so that the temporaries, freed
-    // together after the walk, leave one free block that the edge list can take (it matters
-    // when the allocator serves large blocks from the heap, see `slvd`).
+    // The kept tables of known size are allocated before the temporary ones, so that the
+    // temporaries, freed together after the walk, leave free blocks that the edge list can
+    // take (it matters when the allocator serves large blocks from the heap, see `slvd`).
     diagram.cell_offsets = Vec::with_capacity(n + 1);
     diagram.neighbor_offsets = Vec::with_capacity(n + 1);
     diagram.vertices = Vec::with_capacity(facet_count);
@@ -362,7 +362,8 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     }
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
     let edge_count = corners.len() / 2;
-    drop((corners, across, vertex_of, points));
+    drop((corners, across, vertex_of, points, first_slot));
+    drop((facet_of_slot, slot_in_large));
 
     // Edges sorted by generators. Edge [i, j] (i < j) comes from cell i: the cells are read in
     // generator order, each emitting its own edges sorted by j. The reads jump around but do

@@ -7,7 +7,9 @@
 //! their bits, whose exact sum is the value; its sign is the sign of its largest component.
 //! The error-free transformations below (Knuth's two-sum, the fused multiply-add two-product)
 //! keep every result exact as long as nothing underflows or overflows, which the range guard
-//! of [`orient4_expansion`] ensures.
+//! of [`orient4_expansion`] ensures. The offset that [`orient4_expansion_plus`] adds is not
+//! guarded: two-sum is error-free for any finite operands (subnormal ones included), so adding
+//! it keeps the sum exact, and that decision needs nothing else of the components.
 
 use super::{gamma, Row, Sign};
 
