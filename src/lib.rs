@@ -19,6 +19,7 @@ pub mod planes;
 pub mod predicates;
 mod prefetch;
 pub mod union;
+mod vector;
 
 pub use cap::{Cap, CapError, RadiusUnit};
 pub use diagram::{Diagram, Method};

@@ -30,6 +30,7 @@ mod tests;
 use crate::diagram::DualComplex;
 use crate::planes::{Planes, SpatialOrder};
 use crate::predicates::{orient3_minors_vanish, orient4, InteriorReference, Row, Sign};
+use crate::vector::{cross, dot, sub};
 use clipping::{Clip, Scratch};
 use polytope::Polytope;
 
@@ -158,22 +159,6 @@ fn farthest_from_plane(rows: &[Row], p: [f64; 3], normal: [f64; 3]) -> u32 {
 /// The dual point `c / t` of a plane, rounded.
 fn dual_point(r: &Row) -> [f64; 3] {
     [r[0] / r[3], r[1] / r[3], r[2] / r[3]]
-}
-
-fn sub(p: [f64; 3], q: [f64; 3]) -> [f64; 3] {
-    [p[0] - q[0], p[1] - q[1], p[2] - q[2]]
-}
-
-fn dot(p: [f64; 3], q: [f64; 3]) -> f64 {
-    p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
-}
-
-fn cross(p: [f64; 3], q: [f64; 3]) -> [f64; 3] {
-    [
-        p[1] * q[2] - p[2] * q[1],
-        p[2] * q[0] - p[0] * q[2],
-        p[0] * q[1] - p[1] * q[0],
-    ]
 }
 
 /// The tetrahedron of planes `[a, b, c, d]` clipped by every other plane of `order`.

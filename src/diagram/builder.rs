@@ -9,6 +9,7 @@ use super::{bisector_normal, Diagram, Edge, Method};
 use crate::planes::Planes;
 use crate::predicates::{dual_point, plane_normal, plane_normal_of_points, DualPoint};
 use crate::prefetch::prefetch;
+use crate::vector::{cross, dot};
 use rustc_hash::FxHashMap;
 use std::f64::consts::PI;
 
@@ -110,18 +111,6 @@ pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
         DualComplex::Polytope(facets) => build_polytope(&mut diagram, facets),
     }
     diagram
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Half the signed area of the spherical triangle `a, b, c` (positive when counter-clockwise

@@ -14,6 +14,7 @@
 //! Everything is O(n log n) (one sort of the half-edges), so it runs on million-cap diagrams.
 
 use super::{Diagram, Edge};
+use crate::vector::{cross, dot};
 use std::cmp::Ordering;
 use std::f64::consts::PI;
 use std::fmt;
@@ -552,18 +553,6 @@ fn report_unexpected_edge(stored: &Edge, report: &mut Report) {
 /// `value <= bound`, false for NaN (so a NaN is always reported).
 fn at_most(value: f64, bound: f64) -> bool {
     value <= bound
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 #[cfg(test)]
