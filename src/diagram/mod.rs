@@ -15,10 +15,14 @@
 //! - cell areas (steradians) sum to 4 pi.
 
 mod builder;
+mod certify;
 mod compare;
 mod validate;
 
 pub use builder::{build, DualComplex, FacetComplex};
+pub use certify::{
+    Certificate, CertifiedCounts, ClaimedDiagram, Flaw, FlawKind, DEFAULT_TOLERANCE,
+};
 pub use compare::{compare, Difference};
 pub use validate::Violation;
 
