@@ -395,3 +395,190 @@ fn a_consistently_dropped_cell_is_found_by_its_hidden_cap() {
         );
     }
 }
+
+mod cli {
+    //! `slvd verify` on files: a diagram written by `slvd diagram`, then corrupted as JSON.
+
+    use serde_json::Value;
+    use std::path::{Path, PathBuf};
+    use std::process::{Command, Output};
+
+    fn slvd(args: &[&str]) -> Output {
+        Command::new(env!("CARGO_BIN_EXE_slvd"))
+            .args(args)
+            .output()
+            .expect("the slvd binary runs")
+    }
+
+    /// A directory of its own for each test.
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("slvd-certify-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    /// Caps (x, y, z, radius in radians) from a seeded sequence, a diagram of them, and its
+    /// JSON.
+    fn setup(name: &str) -> (PathBuf, String, Value) {
+        let dir = scratch(name);
+        let caps = dir.join("caps.csv");
+        let mut text = String::from("x,y,z,radius\n");
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200 {
+            let (x, y, z) = (next() - 0.5, next() - 0.5, next() - 0.5);
+            text.push_str(&format!("{x},{y},{z},{}\n", next() * 0.6));
+        }
+        std::fs::write(&caps, text).unwrap();
+        let diagram = dir.join("diagram.json");
+        let out = slvd(&[
+            "diagram",
+            caps.to_str().unwrap(),
+            "--radius-unit",
+            "rad",
+            "-o",
+            diagram.to_str().unwrap(),
+        ]);
+        assert!(out.status.success());
+        let json: Value = serde_json::from_slice(&std::fs::read(&diagram).unwrap()).unwrap();
+        (dir, caps.to_str().unwrap().to_string(), json)
+    }
+
+    /// Write `json` and verify it; the exit code and standard output.
+    fn verify(dir: &Path, caps: &str, json: &Value, extra: &[&str]) -> (i32, String) {
+        let file = dir.join("claim.json");
+        std::fs::write(&file, json.to_string()).unwrap();
+        let mut args = vec![
+            "verify",
+            caps,
+            file.to_str().unwrap(),
+            "--radius-unit",
+            "rad",
+        ];
+        args.extend_from_slice(extra);
+        let out = slvd(&args);
+        (
+            out.status.code().unwrap(),
+            String::from_utf8(out.stdout).unwrap() + &String::from_utf8(out.stderr).unwrap(),
+        )
+    }
+
+    fn first_cell(json: &Value) -> usize {
+        json["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|c| !c.is_null())
+            .unwrap()
+    }
+
+    #[test]
+    fn its_own_diagram_is_certified_and_counted() {
+        let (dir, caps, json) = setup("own");
+        let (code, text) = verify(&dir, &caps, &json, &[]);
+        assert_eq!(code, 0, "{text}");
+        assert!(text.starts_with("certified:"), "{text}");
+        let (code, text) = verify(&dir, &caps, &json, &["--format", "summary"]);
+        assert_eq!(code, 0, "{text}");
+        let summary: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(summary["certified"], true);
+        let counts = &summary["counts"];
+        assert_eq!(counts["caps"], 200);
+        let cells = json["cells"].as_array().unwrap();
+        assert_eq!(
+            counts["cells"].as_u64().unwrap() as usize,
+            cells.iter().filter(|c| !c.is_null()).count()
+        );
+        assert_eq!(
+            counts["vertices"],
+            json["vertices"].as_array().unwrap().len()
+        );
+        assert_eq!(summary["violations"], 0);
+    }
+
+    #[test]
+    fn corruptions_exit_1_naming_the_problem() {
+        let (dir, caps, json) = setup("corrupt");
+        let i = first_cell(&json);
+        let mut corruptions: Vec<(&str, Value)> = Vec::new();
+
+        let mut moved = json.clone();
+        moved["vertices"][3][0] = Value::from(moved["vertices"][3][0].as_f64().unwrap() + 0.1);
+        corruptions.push(("coordinates: vertex 3", moved));
+
+        let mut dropped = json.clone();
+        dropped["cells"][i] = Value::Null;
+        corruptions.push(("whose cell is empty", dropped));
+
+        let mut flipped = json.clone();
+        let cell = &mut flipped["cells"][i];
+        let vertices: Vec<Value> = cell["vertices"].as_array().unwrap().clone();
+        let neighbors: Vec<Value> = cell["neighbors"].as_array().unwrap().clone();
+        let m = vertices.len();
+        cell["vertices"] = Value::from(vertices.into_iter().rev().collect::<Vec<_>>());
+        cell["neighbors"] = Value::from(
+            (0..m)
+                .map(|k| neighbors[(2 * m - 2 - k) % m].clone())
+                .collect::<Vec<_>>(),
+        );
+        corruptions.push(("oriented clockwise", flipped));
+
+        let mut mislabelled = json.clone();
+        let other = json["cells"][i]["neighbors"][0].clone();
+        mislabelled["cells"][i]["neighbors"][1] = other;
+        corruptions.push(("neighbour", mislabelled));
+
+        let mut swapped = json.clone();
+        let j = i
+            + 1
+            + json["cells"].as_array().unwrap()[i + 1..]
+                .iter()
+                .position(|c| !c.is_null())
+                .unwrap();
+        let (a, b) = (json["cells"][i].clone(), json["cells"][j].clone());
+        swapped["cells"][i] = b;
+        swapped["cells"][j] = a;
+        corruptions.push(("cell", swapped));
+
+        let mut no_edge = json.clone();
+        no_edge["edges"].as_array_mut().unwrap().remove(0);
+        corruptions.push(("lacks", no_edge));
+
+        for (needle, corrupted) in corruptions {
+            let (code, text) = verify(&dir, &caps, &corrupted, &[]);
+            assert_eq!(code, 1, "{needle}: {text}");
+            assert!(text.starts_with("NOT certified"), "{text}");
+            assert!(text.contains(needle), "expected {needle:?} in {text}");
+        }
+    }
+
+    #[test]
+    fn malformed_files_exit_2() {
+        let (dir, caps, json) = setup("malformed");
+        let mut short = json.clone();
+        short["cells"].as_array_mut().unwrap().pop();
+        let mut one_end = json.clone();
+        one_end["edges"][0]["vertices"] = Value::from(vec![1]);
+        let mut negative = json.clone();
+        negative["cells"][first_cell(&json)]["vertices"][0] = Value::from(-1);
+        for (needle, bad) in [
+            ("\"n\" is 200", short),
+            ("edge 0 has 1 vertices", one_end),
+            ("not a diagram", negative),
+            ("missing field", serde_json::json!({"vertices": []})),
+        ] {
+            let (code, text) = verify(&dir, &caps, &bad, &[]);
+            assert_eq!(code, 2, "{text}");
+            assert!(text.contains(needle), "expected {needle:?} in {text}");
+        }
+        let file = dir.join("syntax.json");
+        std::fs::write(&file, "{\"n\": 3,").unwrap();
+        let out = slvd(&["verify", &caps, file.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2));
+    }
+}

@@ -3,6 +3,7 @@
 mod check;
 mod explain;
 mod queries;
+mod verify;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use spherical_laguerre::cap::{Cap, RadiusUnit, EARTH_RADIUS_KM};
@@ -81,6 +82,21 @@ enum Command {
         input: InputArgs,
         #[command(flatten)]
         query: QueryArgs,
+    },
+    /// Certify, exactly, that a diagram in slvd's JSON format (from any program) is the
+    /// diagram of the caps; exit 0 when certified, 1 with the first violations.
+    Verify {
+        #[command(flatten)]
+        input: InputArgs,
+        /// The diagram as JSON (the format `slvd diagram` writes); `-` reads standard input.
+        diagram: String,
+        /// Largest distance allowed between a given vertex coordinate and the exact vertex
+        /// (unit vectors, Euclidean).
+        #[arg(long, default_value_t = spherical_laguerre::diagram::DEFAULT_TOLERANCE)]
+        tolerance: f64,
+        /// text: the outcome and the first violations; summary: one JSON object with counts.
+        #[arg(long, value_enum, default_value = "text")]
+        format: verify::VerifyFormat,
     },
 }
 
@@ -201,6 +217,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             query,
         } => queries::union(&input, contributions, &query),
         Command::Components { input, query } => queries::components(&input, &query),
+        Command::Verify {
+            input,
+            diagram,
+            tolerance,
+            format,
+        } => verify::run(&input, &diagram, tolerance, format),
     }
 }
 

@@ -608,9 +608,12 @@ impl<'a> Checker<'a> {
                         self.report(
                             FlawKind::Edge,
                             format!(
-                                "edge {}-{}: the edge list gives endpoints {:?}, the cells \
-                                 give {:?}",
-                                c.cells[0], c.cells[1], c.vertices, e.vertices
+                                "edge {}-{}: the edge list gives endpoints {}, the cells \
+                                 give {}",
+                                c.cells[0],
+                                c.cells[1],
+                                endpoints(c.vertices),
+                                endpoints(e.vertices)
                             ),
                         );
                     }
@@ -1249,5 +1252,13 @@ impl<'a> Checker<'a> {
                 self.counts.hidden += 1;
             }
         }
+    }
+}
+
+/// Endpoints of an edge in words.
+fn endpoints(vertices: Option<[u32; 2]>) -> String {
+    match vertices {
+        Some([a, b]) => format!("{a} to {b}"),
+        None => "none (a full circle)".into(),
     }
 }
