@@ -12,9 +12,9 @@ use std::process::ExitCode;
 const SHOWN_DIFFERENCES: usize = 10;
 
 /// Build with `clip` and with `hull`, print the sizes, exact fallbacks and times of each,
-/// whether each passes `Diagram::validate` and whether they agree; exit 0 when both are valid
-/// and agree, 1 otherwise. (Both share the builder, so agreement alone would not catch a
-/// builder fault.)
+/// whether each passes `Diagram::validate` and `Diagram::certify` and whether they agree; exit
+/// 0 when both are valid, certified and agree, 1 otherwise. (Both share the builder, so
+/// agreement alone would not catch a builder fault; the certificate shares nothing with it.)
 pub(crate) fn run(file: &str, table: &CapTable) -> Result<ExitCode, Failure> {
     let clip = construct(&table.caps, Method::Clip);
     let hull = construct(&table.caps, Method::Hull);
@@ -67,6 +67,23 @@ pub(crate) fn run(file: &str, table: &CapTable) -> Result<ExitCode, Failure> {
                 for violation in violations.iter().take(SHOWN_DIFFERENCES) {
                     let _ = writeln!(report, "  - {violation}");
                 }
+            }
+        }
+    }
+    for (diagram, _, _) in [&clip, &hull] {
+        let name = diagram.method().name();
+        let certificate = diagram.certify(&table.caps);
+        if certificate.is_certified() {
+            let _ = writeln!(report, "certificate {name}: certified (exact)");
+        } else {
+            valid = false;
+            let _ = writeln!(
+                report,
+                "certificate {name}: NOT certified, {} violation(s); the first:",
+                certificate.violation_count()
+            );
+            for flaw in certificate.violations().iter().take(SHOWN_DIFFERENCES) {
+                let _ = writeln!(report, "  - {flaw}");
             }
         }
     }

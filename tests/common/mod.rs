@@ -323,13 +323,28 @@ pub fn families() -> Vec<(&'static str, Vec<Cap>)> {
     ]
 }
 
-/// Build and validate; panics with the violations (naming the case) when validation fails.
+/// Build, validate and certify; panics with the violations (naming the case) when validation
+/// or the exact certificate fails.
 pub fn build(name: &str, caps: &[Cap], method: Method) -> Diagram {
     let diagram = spherical_laguerre::diagram(caps, method).expect("non-empty input");
     if let Err(violations) = diagram.validate() {
         let lines: Vec<String> = violations.iter().map(|v| v.to_string()).collect();
         panic!(
             "{name} ({} caps, {}): invalid diagram:\n  {}",
+            caps.len(),
+            method.name(),
+            lines.join("\n  ")
+        );
+    }
+    let certificate = diagram.certify(caps);
+    if !certificate.is_certified() {
+        let lines: Vec<String> = certificate
+            .violations()
+            .iter()
+            .map(|v| v.to_string())
+            .collect();
+        panic!(
+            "{name} ({} caps, {}): not certified:\n  {}",
             caps.len(),
             method.name(),
             lines.join("\n  ")
