@@ -12,8 +12,8 @@ use std::process::ExitCode;
 pub(crate) enum VerifyFormat {
     /// A line saying whether the diagram is certified, then the first violations.
     Text,
-    /// One JSON object: `certified`, the counts checked, the number of violations and the
-    /// first ones.
+    /// One JSON object: `certified`, the counts checked, the number of violations, the first
+    /// ones, and the time of the certificate itself (without reading the files).
     Summary,
 }
 
@@ -48,10 +48,12 @@ pub(crate) fn run(
             table.caps.len()
         )));
     }
+    let start = std::time::Instant::now();
     let certificate = claim.certify(&table.caps, tolerance);
+    let seconds = start.elapsed().as_secs_f64();
     let text = match format {
         VerifyFormat::Text => text(&certificate, diagram_file),
-        VerifyFormat::Summary => summary(&certificate),
+        VerifyFormat::Summary => summary(&certificate, seconds),
     };
     print(&text)?;
     Ok(if certificate.is_certified() {
@@ -85,7 +87,7 @@ fn text(certificate: &Certificate, file: &str) -> String {
     out
 }
 
-fn summary(certificate: &Certificate) -> String {
+fn summary(certificate: &Certificate, seconds: f64) -> String {
     let first: Vec<String> = certificate
         .violations()
         .iter()
@@ -97,6 +99,7 @@ fn summary(certificate: &Certificate) -> String {
         "counts": certificate.counts,
         "violations": certificate.violation_count(),
         "first_violations": first,
+        "certify_seconds": seconds,
     });
     format!("{value}\n")
 }

@@ -256,6 +256,9 @@ struct Checker<'a> {
     corners: Vec<(u32, u32)>,
     /// The edges the cells imply, sorted, endpoints counter-clockwise around `cells[0]`.
     implied: Vec<Edge>,
+    /// Buffers for the corners of one vertex.
+    scratch_cells: Vec<u32>,
+    scratch_rows: Vec<Row>,
 }
 
 impl<'a> Checker<'a> {
@@ -277,6 +280,8 @@ impl<'a> Checker<'a> {
             corner_offsets: Vec::new(),
             corners: Vec::new(),
             implied: Vec::new(),
+            scratch_cells: Vec::new(),
+            scratch_rows: Vec::new(),
         }
     }
 
@@ -755,6 +760,13 @@ impl<'a> Checker<'a> {
         self.corners[range].iter().map(|c| c.0)
     }
 
+    /// The rows of the first three corners of vertex `w` (which span its plane, counter-
+    /// clockwise seen from outside once the vertex is checked).
+    fn plane_rows(&self, w: u32) -> [Row; 3] {
+        let first = self.corner_offsets[w as usize] as usize;
+        [0, 1, 2].map(|k| *self.row(self.corners[first + k].0))
+    }
+
     fn corner_list(&self, w: u32) -> String {
         let cells: Vec<String> = self.corner_cells(w).map(|c| c.to_string()).collect();
         cells.join(", ")
@@ -1026,8 +1038,25 @@ impl<'a> Checker<'a> {
     /// Vertex `w`: its corners coplanar, a strictly convex polygon counter-clockwise seen from
     /// outside with the reference strictly beneath; its coordinates.
     fn check_facet(&mut self, w: u32, reference: &InteriorReference) {
-        let cells: Vec<u32> = self.corner_cells(w).collect();
-        let rows: Vec<Row> = cells.iter().map(|&i| *self.row(i)).collect();
+        // Reused buffers: this runs once per vertex.
+        let mut cells = std::mem::take(&mut self.scratch_cells);
+        let mut rows = std::mem::take(&mut self.scratch_rows);
+        cells.clear();
+        cells.extend(self.corner_cells(w));
+        rows.clear();
+        rows.extend(cells.iter().map(|&i| *self.row(i)));
+        self.check_facet_rows(w, &cells, &rows, reference);
+        self.scratch_cells = cells;
+        self.scratch_rows = rows;
+    }
+
+    fn check_facet_rows(
+        &mut self,
+        w: u32,
+        cells: &[u32],
+        rows: &[Row],
+        reference: &InteriorReference,
+    ) {
         let m = rows.len();
         // Negative: counter-clockwise seen from outside, with the reference beneath.
         let ccw = |a: usize, b: usize, c: usize| reference.orient(&rows[a], &rows[b], &rows[c]);
@@ -1089,14 +1118,13 @@ impl<'a> Checker<'a> {
     fn check_edge_convex(&mut self, edge: &Edge) {
         let Some([a, b]) = edge.vertices else { return };
         for (from, to) in [(a, b), (b, a)] {
-            let plane: Vec<u32> = self.corner_cells(from).take(3).collect();
+            let [p, q, r] = self.plane_rows(from);
             let Some(x) = self
                 .corner_cells(to)
                 .find(|&c| c != edge.cells[0] && c != edge.cells[1])
             else {
                 return;
             };
-            let [p, q, r] = [plane[0], plane[1], plane[2]].map(|i| *self.row(i));
             match orient4(&p, &q, &r, self.row(x)) {
                 Sign::Positive => {}
                 Sign::Zero => {
@@ -1237,8 +1265,7 @@ impl<'a> Checker<'a> {
                 break;
             }
             last = facet;
-            let plane: Vec<u32> = self.corner_cells(facet).take(3).collect();
-            let [p0, p1, p2] = [plane[0], plane[1], plane[2]].map(|i| *self.row(i));
+            let [p0, p1, p2] = self.plane_rows(facet);
             if orient4(&p0, &p1, &p2, &q) == Sign::Negative {
                 self.report(
                     FlawKind::Hidden,
