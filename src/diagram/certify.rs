@@ -41,8 +41,11 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-9;
 /// At most this many violations are listed; the rest are counted.
 const LISTED: usize = 20;
 
-/// Seed of the spatial order the hidden caps are visited in (speed only).
+/// Seed of the spatial orders (speed only).
 const ORDER_SEED: u64 = 0x5eed_cafe;
+
+/// Claims with at least this many cells are checked in a spatial order first (speed only).
+const SPATIAL_ORDER_FROM: usize = 20_000;
 
 /// A diagram as another program (or this one) claims it: the JSON format of `slvd diagram`
 /// without areas and normals. Cell `i` is empty or lists its vertices counter-clockwise seen
@@ -116,7 +119,128 @@ impl ClaimedDiagram {
     /// Certify the claim against `caps` (one per cell, in order), accepting vertex
     /// coordinates within `tolerance` of the exact vertices.
     pub fn certify(&self, caps: &[Cap], tolerance: f64) -> Certificate {
-        Checker::new(self, caps, tolerance).run()
+        self.certify_with(caps, tolerance, SPATIAL_ORDER_FROM)
+    }
+
+    /// [`ClaimedDiagram::certify`]; claims of at least `spatial_from` cells are first checked
+    /// renumbered in a spatial order (see [`ClaimedDiagram::in_spatial_order`]), and only when
+    /// that fails again as given, for the messages to name the given numbers.
+    fn certify_with(&self, caps: &[Cap], tolerance: f64, spatial_from: usize) -> Certificate {
+        let planes = Planes::new(caps);
+        let owner: Vec<u32> = (0..planes.len() as u32).map(|k| planes.owner(k)).collect();
+        if self.len() >= spatial_from {
+            if let Some((claim, rows, owner)) = self.in_spatial_order(&planes, &owner) {
+                let certificate =
+                    Checker::new(&claim, Planes::from_rows(rows), owner, tolerance).run();
+                if certificate.is_certified() {
+                    return certificate;
+                }
+            }
+        }
+        Checker::new(self, planes, owner, tolerance).run()
+    }
+
+    /// The same claim with its cells renumbered along a Hilbert curve of the caps' centres and
+    /// its vertices in the order the renumbered cells first meet them, with the rows and the
+    /// owner table renumbered alike: checked in this order, neighbouring cells, their rows and
+    /// their vertices lie near each other in memory, which decides the speed at 10^6 cells.
+    /// The certificate does not depend on the numbering. `None` when an index is out of range,
+    /// an edge's cells are not increasing (renumbering would hide that) or the claim does not
+    /// have one cell per cap.
+    fn in_spatial_order(
+        &self,
+        planes: &Planes,
+        owner: &[u32],
+    ) -> Option<(ClaimedDiagram, Vec<Row>, Vec<u32>)> {
+        let n = self.len();
+        let v = self.vertices.len();
+        let in_range = n == planes.len()
+            && self.cell_vertices.iter().all(|&w| (w as usize) < v)
+            && self.cell_neighbors.iter().all(|&j| (j as usize) < n)
+            && self.edges.iter().all(|e| {
+                e.cells[0] < e.cells[1]
+                    && e.cells.iter().all(|&c| (c as usize) < n)
+                    && e.vertices
+                        .is_none_or(|ends| ends.iter().all(|&w| (w as usize) < v))
+            })
+            && self.duplicates.iter().flatten().all(|&k| (k as usize) < n);
+        if !in_range {
+            return None;
+        }
+        let all: Vec<u32> = (0..n as u32).collect();
+        let order = SpatialOrder::new(planes, &all, ORDER_SEED).generators;
+        let mut new_cell = vec![0u32; n];
+        for (l, &g) in order.iter().enumerate() {
+            new_cell[g as usize] = l as u32;
+        }
+        let mut new_vertex = vec![u32::MAX; v];
+        let mut old_vertex = Vec::with_capacity(v);
+        for &g in &order {
+            for &w in self.vertices_of(g) {
+                if new_vertex[w as usize] == u32::MAX {
+                    new_vertex[w as usize] = old_vertex.len() as u32;
+                    old_vertex.push(w);
+                }
+            }
+        }
+        for w in 0..v as u32 {
+            if new_vertex[w as usize] == u32::MAX {
+                new_vertex[w as usize] = old_vertex.len() as u32;
+                old_vertex.push(w);
+            }
+        }
+        let mut claim = ClaimedDiagram::new(
+            old_vertex
+                .iter()
+                .map(|&w| self.vertices[w as usize])
+                .collect(),
+        );
+        let (mut vertices, mut neighbors) = (Vec::new(), Vec::new());
+        for &g in &order {
+            if !self.nonempty[g as usize] {
+                claim.push_cell(None);
+                continue;
+            }
+            vertices.clear();
+            vertices.extend(self.vertices_of(g).iter().map(|&w| new_vertex[w as usize]));
+            neighbors.clear();
+            neighbors.extend(self.neighbors_of(g).iter().map(|&j| new_cell[j as usize]));
+            claim.push_cell(Some((&vertices, &neighbors)));
+        }
+        claim.set_edges(
+            self.edges
+                .iter()
+                .map(|e| {
+                    let [a, b] = e.cells.map(|c| new_cell[c as usize]);
+                    let ends = e.vertices.map(|ends| ends.map(|w| new_vertex[w as usize]));
+                    // Endpoints run counter-clockwise around the smaller cell, which may now be
+                    // the other one.
+                    if a < b {
+                        Edge {
+                            cells: [a, b],
+                            vertices: ends,
+                        }
+                    } else {
+                        Edge {
+                            cells: [b, a],
+                            vertices: ends.map(|[x, y]| [y, x]),
+                        }
+                    }
+                })
+                .collect(),
+        );
+        claim.set_duplicates(
+            self.duplicates
+                .iter()
+                .map(|pair| pair.map(|k| new_cell[k as usize]))
+                .collect(),
+        );
+        let rows = order.iter().map(|&g| *planes.row(g)).collect();
+        let owner = order
+            .iter()
+            .map(|&g| new_cell[owner[g as usize] as usize])
+            .collect();
+        Some((claim, rows, owner))
     }
 }
 
@@ -244,8 +368,10 @@ enum Shape {
 
 struct Checker<'a> {
     claim: &'a ClaimedDiagram,
-    caps: &'a [Cap],
+    /// The caps' planes, numbered as the claim's cells.
     planes: Planes,
+    /// The row each row repeats (itself unless a duplicate), numbered as the claim's cells.
+    owner: Vec<u32>,
     tolerance: f64,
     counts: CertifiedCounts,
     violations: Vec<Flaw>,
@@ -262,19 +388,24 @@ struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    fn new(claim: &'a ClaimedDiagram, caps: &'a [Cap], tolerance: f64) -> Checker<'a> {
+    fn new(
+        claim: &'a ClaimedDiagram,
+        planes: Planes,
+        owner: Vec<u32>,
+        tolerance: f64,
+    ) -> Checker<'a> {
         Checker {
             claim,
-            caps,
-            planes: Planes::new(caps),
-            tolerance,
             counts: CertifiedCounts {
-                caps: caps.len(),
+                caps: planes.len(),
                 vertices: claim.vertices.len(),
                 edges: claim.edges.len(),
                 tolerance,
                 ..CertifiedCounts::default()
             },
+            planes,
+            owner,
+            tolerance,
             violations: Vec::new(),
             violation_count: 0,
             corner_offsets: Vec::new(),
@@ -298,6 +429,11 @@ impl<'a> Checker<'a> {
 
     fn row(&self, i: u32) -> &Row {
         self.planes.row(i)
+    }
+
+    /// Whether row `k` repeats no other row.
+    fn distinct(&self, k: u32) -> bool {
+        self.owner[k as usize] == k
     }
 
     fn run(mut self) -> Certificate {
@@ -345,12 +481,12 @@ impl<'a> Checker<'a> {
     fn check_structure(&mut self) -> Option<Shape> {
         let claim = self.claim;
         let n = claim.len();
-        if n != self.caps.len() {
+        if n != self.planes.len() {
             self.report(
                 FlawKind::Structure,
                 format!(
                     "the diagram has {n} cells but the input has {} caps",
-                    self.caps.len()
+                    self.planes.len()
                 ),
             );
             return None;
@@ -414,7 +550,10 @@ impl<'a> Checker<'a> {
     /// The claimed duplicates are exactly the rows whose plane repeats an earlier row's, and
     /// none of them has a cell.
     fn check_duplicates(&mut self) {
-        let expected = self.planes.duplicates();
+        let expected: Vec<[u32; 2]> = (0..self.owner.len() as u32)
+            .filter(|&k| !self.distinct(k))
+            .map(|k| [k, self.owner[k as usize]])
+            .collect();
         let mut claimed = self.claim.duplicates.clone();
         claimed.sort_unstable();
         let (mut a, mut b) = (0, 0);
@@ -437,7 +576,7 @@ impl<'a> Checker<'a> {
                     a += 1;
                 }
                 (_, Some(c)) => {
-                    let problem = match self.planes.owner(c[0]) {
+                    let problem = match self.owner[c[0] as usize] {
                         owner if owner == c[0] => "it is no duplicate".to_string(),
                         owner => format!("it repeats row {owner}"),
                     };
@@ -804,7 +943,7 @@ impl<'a> Checker<'a> {
             self.report(FlawKind::Edge, "a diagram of one cell has no edge".into());
         }
         for k in 0..self.claim.len() as u32 {
-            if k != owner && self.planes.owner(k) == k {
+            if k != owner && self.distinct(k) {
                 self.report(
                     FlawKind::Hidden,
                     format!(
@@ -857,7 +996,7 @@ impl<'a> Checker<'a> {
             compare_proximity(&u, &ra, &rb) != Sign::Zero
         });
         for k in 0..self.claim.len() as u32 {
-            if k == a || k == b || self.planes.owner(k) != k {
+            if k == a || k == b || !self.distinct(k) {
                 continue;
             }
             let rk = *self.row(k);
@@ -929,8 +1068,7 @@ impl<'a> Checker<'a> {
             }
         };
         for k in 0..self.claim.len() as u32 {
-            if self.planes.owner(k) == k
-                && orient4(&rows[0], &rows[1], &rows[2], self.row(k)) != Sign::Zero
+            if self.distinct(k) && orient4(&rows[0], &rows[1], &rows[2], self.row(k)) != Sign::Zero
             {
                 self.report(
                     FlawKind::Covering,
@@ -959,7 +1097,7 @@ impl<'a> Checker<'a> {
         self.check_coordinates(0, normal);
         self.check_coordinates(1, normal.map(|x| -x));
         for k in 0..self.claim.len() as u32 {
-            if self.claim.nonempty[k as usize] || self.planes.owner(k) != k {
+            if self.claim.nonempty[k as usize] || !self.distinct(k) {
                 continue;
             }
             let q = *self.row(k);
@@ -1227,7 +1365,9 @@ impl<'a> Checker<'a> {
     /// Every cap with an empty cell that is no duplicate has its dual point inside or on the
     /// certified polytope: beneath or on the facet whose cone from the reference holds it.
     fn check_hidden(&mut self, reference: &InteriorReference) {
-        let distinct = self.planes.distinct();
+        let distinct: Vec<u32> = (0..self.owner.len() as u32)
+            .filter(|&k| self.distinct(k))
+            .collect();
         let order = SpatialOrder::new(&self.planes, &distinct, ORDER_SEED);
         let facet_count = self.claim.vertices.len();
         let mut last = 0u32;
@@ -1287,5 +1427,68 @@ fn endpoints(vertices: Option<[u32; 2]>) -> String {
     match vertices {
         Some([a, b]) => format!("{a} to {b}"),
         None => "none (a full circle)".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cap::RadiusUnit;
+    use crate::Method;
+
+    /// Seeded caps: centres from a simple generator, radii up to `largest` radians.
+    fn caps(seed: u64, n: usize, largest: f64) -> Vec<Cap> {
+        let mut state = seed;
+        let mut next =
+            || (crate::planes::splitmix64(&mut state) >> 11) as f64 / (1u64 << 53) as f64;
+        (0..n)
+            .map(|_| {
+                let centre = [next() - 0.5, next() - 0.5, next() - 0.5];
+                Cap::from_vector(centre, next() * largest, RadiusUnit::Radians).unwrap()
+            })
+            .collect()
+    }
+
+    /// Both numberings give the same verdict and counts, on correct claims and on corrupted
+    /// ones (a moved vertex, a dropped cell, swapped neighbours, a flipped edge list entry).
+    #[test]
+    fn the_spatial_order_changes_no_verdict() {
+        for (seed, largest) in [(1, 0.0), (2, 0.3), (3, 1.4)] {
+            let caps = caps(seed, 500, largest);
+            let diagram = crate::diagram(&caps, Method::Hull).unwrap();
+            let claim = ClaimedDiagram::from(&diagram);
+            let mut corrupted = vec![claim.clone()];
+            let mut moved = claim.clone();
+            moved.vertices[3][1] += 1e-3;
+            corrupted.push(moved);
+            let mut dropped = claim.clone();
+            let first = dropped.nonempty.iter().position(|&b| b).unwrap();
+            dropped.nonempty[first] = false;
+            corrupted.push(dropped);
+            let mut swapped = claim.clone();
+            swapped.cell_neighbors.swap(0, 1);
+            corrupted.push(swapped);
+            let mut reversed = claim.clone();
+            reversed.edges[0].cells.reverse();
+            corrupted.push(reversed);
+            for (k, c) in corrupted.iter().enumerate() {
+                let direct = c.certify_with(&caps, DEFAULT_TOLERANCE, usize::MAX);
+                let spatial = c.certify_with(&caps, DEFAULT_TOLERANCE, 0);
+                assert_eq!(direct.is_certified(), k == 0, "seed {seed}, claim {k}");
+                assert_eq!(spatial.is_certified(), k == 0, "seed {seed}, claim {k}");
+                assert_eq!(direct.counts, spatial.counts);
+                assert_eq!(direct.violations(), spatial.violations());
+                // The spatial run itself (before any fallback) agrees on the verdict.
+                let planes = Planes::new(&caps);
+                let owner: Vec<u32> = (0..caps.len() as u32).map(|i| planes.owner(i)).collect();
+                if let Some((claim, rows, owner)) = c.in_spatial_order(&planes, &owner) {
+                    let alone = Checker::new(&claim, Planes::from_rows(rows), owner, 1e-9).run();
+                    assert_eq!(alone.is_certified(), k == 0, "seed {seed}, claim {k}");
+                    assert_eq!(alone.counts.hidden, direct.counts.hidden);
+                } else {
+                    assert_eq!(k, 4, "only the reversed edge is refused");
+                }
+            }
+        }
     }
 }
