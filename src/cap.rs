@@ -1,7 +1,7 @@
 //! The input model: a cap (circle) on the unit sphere, built from a centre and an angular
 //! radius, validated once at the boundary.
 
-use crate::predicates::Row;
+use crate::predicates::{cap_extent, Row, Sign};
 use std::f64::consts::FRAC_PI_2;
 
 /// Mean Earth radius (IUGG), the default sphere radius for radii in kilometres.
@@ -9,14 +9,19 @@ pub const EARTH_RADIUS_KM: f64 = 6371.0088;
 
 /// A closed cap `{x on U : angle(x, centre) <= radius}`, `0 <= radius < pi/2`.
 ///
-/// Invariants: `centre` is the input vector normalised once in f64; `cos_radius` is in
-/// `(0, 1]`. The homogeneous plane [`Cap::plane`] built from these two is the exact object that
-/// every later decision is made on.
+/// The exact object every later decision is made on is [`Cap::plane`], built once here:
+/// - a cap whose cosine rounds to 1 in f64 (radius 0, or below about 1.05e-8 rad) is a
+///   *point*: exactly the direction of the given centre vector ([`Cap::direction`]);
+/// - any other cap is exactly `{x : x . c >= t}` for its plane `(c, t)`: `c` the centre
+///   normalised in f64, `t` the cosine times `|c|`, rounded (so the radius does not depend on
+///   how far the rounded `|c|` is from 1), and the cap keeps a positive radius.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cap {
     centre: [f64; 3],
+    direction: [f64; 3],
     radius: f64,
     cos_radius: f64,
+    plane: Row,
 }
 
 /// The unit of an input radius.
@@ -63,12 +68,15 @@ impl Cap {
         for (value, what) in centre.iter().zip(["x", "y", "z"]) {
             finite(*value, what)?;
         }
+        let direction = scale_to_unit_range(centre).ok_or(CapError::ZeroCentre)?;
         let centre = normalise(centre).ok_or(CapError::ZeroCentre)?;
-        let (radius, cos_radius) = radius_and_cosine(radius, unit)?;
+        let (radius, cos_radius, cosine) = radius_and_cosine(radius, unit)?;
         Ok(Cap {
             centre,
+            direction,
             radius,
             cos_radius,
+            plane: plane_of(centre, cos_radius, cosine),
         })
     }
 
@@ -92,17 +100,107 @@ impl Cap {
         self.radius
     }
 
-    /// `cos(radius)`, in `(0, 1]`.
+    /// `cos(radius)` rounded to f64, in `(0, 1]`.
     pub fn cos_radius(&self) -> f64 {
         self.cos_radius
     }
 
-    /// The homogeneous plane `h = (c, cos r)`: the plane `x . c = cos r` of the circle, and
-    /// (up to the factor `cos r`) the dual point `c / cos r`.
-    pub fn plane(&self) -> Row {
-        let [x, y, z] = self.centre;
-        [x, y, z, self.cos_radius]
+    /// The given centre vector scaled by a power of two (its largest entry in `[0.5, 1)`):
+    /// the exact direction the row names (see [`scale_to_unit_range`]).
+    pub fn direction(&self) -> [f64; 3] {
+        self.direction
     }
+
+    /// Whether the cap is a point: its cosine rounds to 1 (see [`Cap`]).
+    pub fn is_point(&self) -> bool {
+        self.cos_radius == 1.0
+    }
+
+    /// The homogeneous plane `h = (c, t)`: the plane `x . c = t` of the circle, and (up to the
+    /// factor `t`) the dual point `c / t`. For a point, `t = 1` and `|c| <= 1` exactly (the
+    /// plane touches the sphere at most in one direction, so in the diagram the point covers
+    /// nothing); otherwise `t < 1` and `|c| > t` exactly.
+    pub fn plane(&self) -> Row {
+        self.plane
+    }
+}
+
+/// The cosine of a radius as an unevaluated sum `hi + lo` (more accurate than `hi` alone when
+/// the radius is small).
+#[derive(Clone, Copy, Debug)]
+struct Cosine {
+    hi: f64,
+    lo: f64,
+}
+
+/// The plane of a cap with normalised centre `c`, rounded cosine `cos_radius` and accurate
+/// cosine `cosine` (see [`Cap::plane`]).
+///
+/// A point keeps `t = 1` and shortens `c` by an ulp at a time until `|c|^2 <= 1` (exact test).
+/// Otherwise `t = fl(cos r |c|)` with `|c| = sqrt(1 + e)`, `e = |c|^2 - 1` formed without
+/// cancellation, `|c| ~ 1 + e / 2` (the neglected `e^2 / 8` is below `1e-31`); `t` is then
+/// kept below 1 and lowered an ulp at a time until `|c|^2 > t^2` exactly, which only happens
+/// for radii near the resolution limit.
+fn plane_of(centre: [f64; 3], cos_radius: f64, cosine: Cosine) -> Row {
+    let [x, y, z] = centre;
+    if cos_radius == 1.0 {
+        let mut c = centre;
+        while cap_extent(&[c[0], c[1], c[2], 1.0]) == Sign::Positive {
+            c = c.map(|v| v * (1.0 - f64::EPSILON));
+        }
+        return [c[0], c[1], c[2], 1.0];
+    }
+    let half_excess = 0.5 * length_excess(centre);
+    let mut t = cosine.hi + (cosine.lo + cosine.hi * half_excess);
+    t = t.min(1.0f64.next_down());
+    while cap_extent(&[x, y, z, t]) != Sign::Positive {
+        t = t.next_down();
+    }
+    [x, y, z, t]
+}
+
+/// `|c|^2 - 1` with error-free products and a compensated sum (accurate to about `u^2`).
+fn length_excess(c: [f64; 3]) -> f64 {
+    let mut terms = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    for k in 0..3 {
+        let p = c[k] * c[k];
+        terms[1 + 2 * k] = p;
+        terms[2 + 2 * k] = c[k].mul_add(c[k], -p);
+    }
+    let (mut sum, mut compensation) = (0.0f64, 0.0f64);
+    for x in terms {
+        let t = sum + x;
+        compensation += if sum.abs() >= x.abs() {
+            (sum - t) + x
+        } else {
+            (x - t) + sum
+        };
+        sum = t;
+    }
+    sum + compensation
+}
+
+/// `v` scaled by a power of two so that its largest entry has magnitude in `[0.5, 1)`; `None`
+/// for the zero vector or a non-finite entry. Scaling by a power of two changes no bit of
+/// the mantissas, so the direction is exactly that of `v`, unless an entry ends up below
+/// `2^-1022` (it is then rounded): only for entries more than `2^1021` times smaller than the
+/// largest.
+pub fn scale_to_unit_range(v: [f64; 3]) -> Option<[f64; 3]> {
+    let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if largest == 0.0 || !largest.is_finite() || !v.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    // frexp: largest = m 2^e with m in [0.5, 1); subnormals are first brought into range.
+    let (pre, largest) = if largest < f64::MIN_POSITIVE {
+        (600, largest * 2f64.powi(600))
+    } else {
+        (0, largest)
+    };
+    let e = ((largest.to_bits() >> 52) & 0x7ff) as i32 - 1022 - pre;
+    // Multiply by 2^-e in two steps, each a representable power of two.
+    let first = -e / 2;
+    let second = -e - first;
+    Some(v.map(|x| x * 2f64.powi(first) * 2f64.powi(second) + 0.0))
 }
 
 fn finite(value: f64, what: &'static str) -> Result<f64, CapError> {
@@ -153,9 +251,10 @@ pub fn sin_cos_degrees(x: f64) -> (f64, f64) {
     }
 }
 
-/// The radius in radians and its cosine, validated; the cosine is computed in the input unit
-/// where that is more accurate (degrees).
-fn radius_and_cosine(value: f64, unit: RadiusUnit) -> Result<(f64, f64), CapError> {
+/// The radius in radians, its cosine rounded, and its cosine as `hi + lo`, validated; the
+/// cosine is computed in the input unit where that is more accurate (degrees), and for small
+/// radii from the versine `2 sin^2(r / 2)` so that `1 - cos r` keeps its relative precision.
+fn radius_and_cosine(value: f64, unit: RadiusUnit) -> Result<(f64, f64, Cosine), CapError> {
     finite(value, "radius")?;
     if value < 0.0 {
         return Err(CapError::NegativeRadius(value));
@@ -183,7 +282,23 @@ fn radius_and_cosine(value: f64, unit: RadiusUnit) -> Result<(f64, f64), CapErro
     if radians >= FRAC_PI_2 || cosine <= 0.0 {
         return Err(too_large);
     }
-    Ok((radians, cosine))
+    // Below 0.25 rad the versine is below 0.032, so its few ulps of relative error are far
+    // below an ulp of the cosine.
+    let accurate = if radians < 0.25 {
+        let half = (0.5 * radians).sin();
+        let versine = 2.0 * half * half;
+        let hi = 1.0 - versine;
+        // Exact: 1 - versine is computed with one rounding whose error Fast2Sum recovers.
+        let lo = (1.0 - hi) - versine;
+        Cosine { hi, lo }
+    } else {
+        Cosine {
+            hi: cosine,
+            lo: 0.0,
+        }
+    };
+    let rounded = if radians < 0.25 { accurate.hi } else { cosine };
+    Ok((radians, rounded, accurate))
 }
 
 #[cfg(test)]

@@ -1,7 +1,9 @@
 //! Connected components of the union of the caps (Problem 3), through the diagram.
 //!
 //! Two caps are in one component when a chain of pairwise meeting closed caps joins them
-//! (tangent caps meet). Joined are:
+//! (tangent caps meet). A point cap (see [`Cap`](crate::Cap)) is exactly its direction and
+//! meets exactly the caps containing that direction; every other cap is exactly the cap of its
+//! plane. Among the caps that are not points, joined are:
 //! 1. Laguerre Delaunay neighbours whose caps meet (the paper's rule);
 //! 2. every cap and the owner of its centre, when they meet (MATH.md section 6: this reaches
 //!    caps with an empty cell and caps whose cell lies away from the cap, which rule 1 misses;
@@ -14,12 +16,22 @@
 //! point is in both caps (both proximities equal the maximum, which is at least 1), so
 //! neighbours `o, o'` meet and rule 1 joins them; the first owner is joined to `a` by rule 2
 //! (its proximity at `a`'s exact centre direction is at least `L_a >= 1`). The same holds from
-//! `x` to `b`'s centre. Every decision is the exact [`caps_meet`]; the centres are located
-//! as given by their rows (no rounding of the direction).
+//! `x` to `b`'s centre. A point's plane has `|c| <= 1`, so its proximity is at most 1: a point
+//! owns no direction where the maximum exceeds 1, and where the maximum is exactly 1 at a
+//! vertex of a point's cell, the cells around that vertex other than the point (at most one
+//! point is there; equal planes are duplicates) are joined in a chain by rule 1, all
+//! containing the vertex. So the path never needs a point's cell.
+//!
+//! A point `p` is joined to every point of exactly its direction, and to the non-point owners
+//! among the cells tied at `p` whose caps contain `p`: if any non-point cap contains `p`, the
+//! maximal proximity at `p` is at least 1, and a non-point cell attains it (see
+//! [`Locator::in_union`]). Every decision is exact ([`caps_meet`], [`direction_in_cap`],
+//! [`same_direction`]).
 
 use crate::diagram::Diagram;
 use crate::locate::Locator;
-use crate::predicates::caps_meet;
+use crate::predicates::{caps_meet, direction_in_cap, same_direction, Sign};
+use rustc_hash::FxHashMap;
 
 /// The components of the union of the caps.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -76,14 +88,20 @@ pub fn components(diagram: &Diagram) -> Components {
 /// [`components`] reusing an existing locator of the same diagram.
 pub fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
     let n = diagram.len();
+    let planes = diagram.planes();
     let mut sets = DisjointSets::new(n);
     for [i, j] in diagram.delaunay() {
-        if caps_meet(diagram.plane(i), diagram.plane(j)) {
+        if !planes.is_point(i)
+            && !planes.is_point(j)
+            && caps_meet(diagram.plane(i), diagram.plane(j))
+        {
             sets.join(i, j);
         }
     }
-    let planes = diagram.planes();
     for k in 0..n as u32 {
+        if planes.is_point(k) {
+            continue;
+        }
         let owner = planes.owner(k);
         if owner != k {
             sets.join(k, owner);
@@ -91,11 +109,42 @@ pub fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
         }
         let row = diagram.plane(k);
         let cell = locator.owner_of_direction(&[row[0], row[1], row[2]]);
+        debug_assert!(
+            !planes.is_point(cell),
+            "bug: a point owns a non-point's centre"
+        );
         if cell != k && caps_meet(row, diagram.plane(cell)) {
             sets.join(k, cell);
         }
     }
+    join_points(diagram, locator, &mut sets);
     number_by_first_appearance(&mut sets, n)
+}
+
+/// Join every point cap to the points of the same direction and to the non-point caps
+/// containing it (module documentation).
+fn join_points(diagram: &Diagram, locator: &Locator, sets: &mut DisjointSets) {
+    let planes = diagram.planes();
+    let mut by_direction: FxHashMap<[u64; 3], Vec<(u32, [f64; 3])>> = FxHashMap::default();
+    for &(k, p) in planes.points() {
+        let group = by_direction
+            .entry(
+                crate::cap::normalise(p)
+                    .expect("bug: zero point")
+                    .map(f64::to_bits),
+            )
+            .or_default();
+        if let Some(&(first, _)) = group.iter().find(|(_, q)| same_direction(q, &p)) {
+            sets.join(k, first);
+        } else {
+            group.push((k, p));
+        }
+        for g in locator.tied_generators(&p) {
+            if !planes.is_point(g) && direction_in_cap(&p, diagram.plane(g)) != Sign::Negative {
+                sets.join(k, g);
+            }
+        }
+    }
 }
 
 fn number_by_first_appearance(sets: &mut DisjointSets, n: usize) -> Components {

@@ -15,19 +15,28 @@
 //! edges, so a search over tied neighbours finds them all. Duplicates never own a cell and are
 //! never returned.
 //!
-//! Queries are normalised in f64 first; the normalised f64 vector is the query point (its
-//! exact direction). A zero or non-finite query has no direction: `locate` then returns the
-//! first non-empty cell and `in_union` returns `false`.
+//! A query is the exact direction of the given vector: it is only scaled by a power of two
+//! (see [`scale_to_unit_range`]), never normalised. A zero or non-finite query has no
+//! direction: `locate` then returns the first non-empty cell and `in_union` returns `false`.
+//!
+//! Membership (`in_union`): a point cap (see [`Cap`](crate::Cap)) contains exactly its
+//! direction, looked up in a table of the point caps; every other cap is exactly the cap of
+//! its plane. A point's plane has `|c| <= 1`, so its proximity is at most 1 everywhere: where
+//! the maximal proximity is above 1 the owner is not a point, and where it is exactly 1 a
+//! non-point cap attaining it owns a non-empty cell tied at the query (a non-point's dual point
+//! lies outside the unit ball, where no face spanned by points' dual points reaches), so the
+//! tie search finds it.
 //!
 //! Speed (`cargo bench --bench locate`, group `locate`, one core, uniform queries, equal caps
 //! of radius 0.05): about 3.0e6 queries/s at n = 1e6 and 9.4e6 at n = 1e4 through
 //! [`Locator::locate_many`]; a query takes about 1.5 walk steps and 8 neighbour tests.
 
-use crate::cap::normalise;
+use crate::cap::{normalise, scale_to_unit_range};
 use crate::diagram::Diagram;
 use crate::hilbert;
-use crate::predicates::{compare_proximity, direction_in_cap, Row, Sign};
+use crate::predicates::{compare_proximity, direction_in_cap, same_direction, Row, Sign};
 use crate::prefetch::prefetch;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 /// A point-location index over one diagram (it copies what it needs; the diagram may be
 /// dropped afterwards).
@@ -49,6 +58,9 @@ pub struct Locator {
     bucket_owner: Vec<u32>,
     /// The first non-empty cell (the answer for a query without a direction).
     first_cell: u32,
+    /// The exact directions of the point caps, by the bits of their normalised direction
+    /// (equal directions normalise to equal bits; a hit is confirmed exactly).
+    points: FxHashMap<[u64; 3], Vec<[f64; 3]>>,
 }
 
 /// A dual point `P* = c / t` rounded to f32 with a link: in a block's head the degree, in its
@@ -166,7 +178,11 @@ impl Locator {
             first_cell: (0..n as u32)
                 .find(|&i| diagram.cell(i).is_some())
                 .expect("bug: a diagram without a non-empty cell"),
+            points: FxHashMap::default(),
         };
+        for &(_, p) in diagram.planes().points() {
+            locator.points.entry(direction_key(&p)).or_default().push(p);
+        }
         let per_face = (side * side) as usize;
         let mut owners = vec![0u32; 6 * per_face];
         let mut start = 0; // the first block
@@ -195,7 +211,7 @@ impl Locator {
     }
 
     /// `sign(L_j(u) - L_k(u))` for the cell at block `k` and its neighbour entry `j`, at a
-    /// unit query `u`, exactly.
+    /// query `u` with entries of magnitude at most `1 + 2 U`, exactly.
     ///
     /// Filter: a dual point rounded to f64 and then to f32 has relative error below
     /// `2^-24 (1 + 2^-28)` per coordinate, and the f64 dot product adds `gamma(3)`, so the
@@ -250,29 +266,50 @@ impl Locator {
     }
 
     /// The answer at a cell `best` with maximal proximity at `u`: its generator, or with a
-    /// tied neighbour the smallest generator among the tied cells (found by a search over
-    /// tied neighbours; ties are transitive, so each is tested against `best`).
+    /// tied neighbour the smallest generator among the tied cells.
     #[inline]
     fn answer(&self, u: &[f64; 3], (best, tie): (u32, bool)) -> u32 {
         if !tie {
             return self.generator_of(best);
         }
+        self.tied_blocks(u, best)
+            .into_iter()
+            .map(|k| self.generator_of(k))
+            .min()
+            .expect("bug: empty tie set")
+    }
+
+    /// The blocks of all cells tied with `best` (which has maximal proximity at `u`), `best`
+    /// included: a search over tied neighbours (ties are transitive, so each is tested against
+    /// `best`), with a hash set of the cells seen, so a vertex of degree `k` costs `O(k)`.
+    fn tied_blocks(&self, u: &[f64; 3], best: u32) -> Vec<u32> {
         let here = dot_and_size(u, &self.entries[best as usize].point);
-        let mut seen = vec![best];
+        let mut tied = vec![best];
+        let mut seen: FxHashSet<u32> = FxHashSet::default();
+        seen.insert(best);
         let mut next = 0;
-        while next < seen.len() {
-            let k = seen[next];
+        while next < tied.len() {
+            let k = tied[next];
             next += 1;
             for j in self.neighbors_of(k) {
                 if !seen.contains(&j.link) && self.compare(u, here, best, j) == Sign::Zero {
-                    seen.push(j.link);
+                    seen.insert(j.link);
+                    tied.push(j.link);
                 }
             }
         }
-        seen.iter()
-            .map(|&k| self.generator_of(k))
-            .min()
-            .expect("bug: empty tie set")
+        tied
+    }
+
+    /// The generators of all non-empty cells with maximal proximity at direction `u` taken as
+    /// it is (entries of magnitude below 1, not all zero), in no particular order.
+    pub(crate) fn tied_generators(&self, u: &[f64; 3]) -> Vec<u32> {
+        let (best, tie) = self.walk_to_maximum(u, self.start_for(u));
+        if !tie {
+            return vec![self.generator_of(best)];
+        }
+        let blocks = self.tied_blocks(u, best);
+        blocks.into_iter().map(|k| self.generator_of(k)).collect()
     }
 
     /// The bucket-centre owner near unit direction `u`.
@@ -295,7 +332,8 @@ impl Locator {
 
     /// A generator with maximal proximity at direction `u` taken as it is (no normalisation,
     /// no tie rule): for callers holding an exact direction such as a cap's centre row.
-    /// Requires finite entries of magnitude at most 2, not all zero.
+    /// Requires finite entries of magnitude at most `1 + 2^-51`, not all zero (the filter of
+    /// [`Locator::compare`] assumes `|u_k| <= 1 + 2u`).
     pub(crate) fn owner_of_direction(&self, u: &[f64; 3]) -> u32 {
         self.generator_of(self.walk(u, self.start_for(u)))
     }
@@ -341,19 +379,44 @@ impl Locator {
         out
     }
 
-    /// Whether direction `u` lies in the union of the closed caps, exactly: iff it lies in the
-    /// cap of the generator owning it (the owner has the largest proximity, and `u` is in cap
-    /// `i` iff `L_i(u) >= 1`). The query point is `u` normalised in f64.
+    /// Whether direction `u` lies in the union of the closed caps, exactly (see the module
+    /// documentation): in a point cap's direction, or in the cap of the owner when that is not
+    /// a point, or, when a point owns `u`, in the cap of a tied non-point cell.
     pub fn in_union(&self, u: [f64; 3]) -> bool {
-        match query_point(u) {
-            Some(q) => {
-                let owner = self.walk(&q, self.start_for(&q));
-                direction_in_cap(&q, &self.rows[self.generator_of(owner) as usize])
-                    != Sign::Negative
-            }
-            None => false,
+        let Some(q) = query_point(u) else {
+            return false;
+        };
+        if self.is_point_direction(&q) {
+            return true;
         }
+        let (best, tie) = self.walk_to_maximum(&q, self.start_for(&q));
+        let owner = &self.rows[self.generator_of(best) as usize];
+        if owner[3] < 1.0 {
+            return direction_in_cap(&q, owner) != Sign::Negative;
+        }
+        tie && self.tied_blocks(&q, best).into_iter().any(|k| {
+            let row = &self.rows[self.generator_of(k) as usize];
+            row[3] < 1.0 && direction_in_cap(&q, row) != Sign::Negative
+        })
     }
+
+    /// Whether `u` is exactly the direction of a point cap.
+    fn is_point_direction(&self, u: &[f64; 3]) -> bool {
+        !self.points.is_empty()
+            && self
+                .points
+                .get(&direction_key(u))
+                .is_some_and(|list| list.iter().any(|p| same_direction(p, u)))
+    }
+}
+
+/// The hash key of a direction: the bits of `u` normalised in f64. Vectors with exactly the
+/// same direction give the same key: [`normalise`] first divides by the largest magnitude,
+/// whose correctly rounded quotients depend only on the exact ratios.
+fn direction_key(u: &[f64; 3]) -> [u64; 3] {
+    normalise(*u)
+        .expect("bug: the key of a zero direction")
+        .map(f64::to_bits)
 }
 
 /// The Delaunay neighbours of cell `i`. Two hemispheres (one full great-circle edge, no
@@ -387,11 +450,9 @@ fn dot_and_size(u: &[f64; 3], p: &[f32; 3]) -> (f64, f64) {
     )
 }
 
-/// The normalised f64 query direction, or `None` for a zero or non-finite vector.
+/// The query direction exactly, scaled into `[0.5, 1)` by a power of two, or `None` for a
+/// zero or non-finite vector.
 #[inline]
 fn query_point(u: [f64; 3]) -> Option<[f64; 3]> {
-    if !u.iter().all(|x| x.is_finite()) {
-        return None;
-    }
-    normalise(u)
+    scale_to_unit_range(u)
 }

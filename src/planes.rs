@@ -18,6 +18,9 @@ use crate::predicates::{proportional, Row};
 pub struct Planes {
     rows: Vec<Row>,
     owner: Vec<u32>,
+    /// `(row, direction)` for every point cap (`t = 1`), by row: the exact direction the
+    /// input named (see [`Cap::direction`]), which its rounded plane does not keep.
+    points: Vec<(u32, [f64; 3])>,
 }
 
 impl Planes {
@@ -27,11 +30,16 @@ impl Planes {
     /// sort on a 32-bit mix of the quotient's bits, O(n). Rows of different planes that share a
     /// key (rare) are only compared, never merged.
     pub fn new(caps: &[Cap]) -> Planes {
-        Planes::from_rows(caps.iter().map(Cap::plane).collect())
+        let mut planes = Planes::from_rows(caps.iter().map(Cap::plane).collect());
+        planes.points = (caps.iter().enumerate())
+            .filter(|(_, cap)| cap.is_point())
+            .map(|(i, cap)| (i as u32, cap.direction()))
+            .collect();
+        planes
     }
 
     /// Planes from rows that already satisfy the cap invariants (finite, `|c| ~ 1`, `t` in
-    /// `(0, 1]`).
+    /// `(0, 1]`, see [`Cap::plane`]); a row with `t = 1` is a point in the direction of its `c`.
     pub fn from_rows(rows: Vec<Row>) -> Planes {
         assert!(
             rows.len() < u32::MAX as usize,
@@ -68,7 +76,26 @@ impl Planes {
                 }
             }
         }
-        Planes { rows, owner }
+        let points = (rows.iter().enumerate())
+            .filter(|(_, row)| row[3] == 1.0)
+            .map(|(i, row)| (i as u32, [row[0], row[1], row[2]]))
+            .collect();
+        Planes {
+            rows,
+            owner,
+            points,
+        }
+    }
+
+    /// Whether row `i` is a point cap (`t = 1`, see [`Cap::plane`]).
+    #[inline]
+    pub fn is_point(&self, i: u32) -> bool {
+        self.rows[i as usize][3] == 1.0
+    }
+
+    /// The point caps as `(row, exact direction)`, by row.
+    pub fn points(&self) -> &[(u32, [f64; 3])] {
+        &self.points
     }
 
     /// Number of input rows (duplicates included).

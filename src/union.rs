@@ -257,6 +257,22 @@ fn fan_triangle(o: &V3, p: &V3, q: &V3) -> f64 {
     let denominator = 1.0 + o.dot(p) + p.dot(q) + q.dot(o);
     2.0 * det.atan2(denominator)
 }
+/// Signed area of the fan from `o` over the part from `p` to `q` of the great circle with
+/// unit normal `n` (the motion runs counter-clockwise around `n`: `n` is on its left).
+///
+/// The single triangle of [`fan_triangle`] needs the short geodesic, which is ill-defined for
+/// nearly opposite `p, q` (numerator and denominator both vanish, so their rounding decides
+/// the angle). The part is then split at its midpoint `normalize((q - p) x n)` (for `p, q` on
+/// the circle at angle `phi` along it, `q - p = 2 sin(phi / 2) (n x mid)`), which is well
+/// conditioned exactly there, and each half is at most a quarter turn or so.
+fn fan_along(o: &V3, p: &V3, q: &V3, n: &V3) -> f64 {
+    if p.dot(q) >= 0.0 {
+        return fan_triangle(o, p, q);
+    }
+    let mid = (q - p).cross(n).normalize();
+    fan_triangle(o, p, &mid) + fan_triangle(o, &mid, q)
+}
+
 /// The crossings of circle `i` with the boundary of its non-empty cell, in boundary order,
 /// with coincidences at vertices resolved (see the module documentation).
 fn events(diagram: &Diagram, i: u32, neighbors: &[u32], corners: &[V3]) -> Vec<Event> {
@@ -363,7 +379,9 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
     let Some(cell) = diagram.cell(i) else {
         return none;
     };
-    if !cap_nonempty(&row) {
+    // A point adds no area and no boundary (its plane touches the sphere in at most one
+    // direction); an empty plane (possible only for rows not built from a `Cap`) adds nothing.
+    if diagram.planes().is_point(i) || !cap_nonempty(&row) {
         return none;
     }
     let full = Piece {
@@ -412,7 +430,7 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             none
         };
     }
-    boundary_piece(diagram, i, &row, &corners, list)
+    boundary_piece(diagram, i, &row, neighbors, &corners, list)
 }
 
 /// The piece when circle `i` crosses the cell boundary: walk it, add up the fan from the
@@ -421,12 +439,15 @@ fn boundary_piece(
     diagram: &Diagram,
     i: u32,
     row: &Row,
+    neighbors: &[u32],
     corners: &[V3],
     mut list: Vec<Event>,
 ) -> Piece {
     let m = corners.len();
     let circle = Circle::of(row);
     let o = circle.axis;
+    // The inward unit normal of the great circle of edge `k`.
+    let edge_normal = |k: usize| v3(bisector_normal(row, diagram.plane(neighbors[k]))).normalize();
     if let Some(first_entry) = list.iter().position(|e| e.branch == Branch::Minus) {
         list.rotate_left(first_entry);
     }
@@ -443,17 +464,17 @@ fn boundary_piece(
         let next = &list[(2 * pair + 2) % list.len()];
         // Along the cell boundary from the entry to the exit.
         if corners.is_empty() || entry.edge == exit.edge && entry.position <= exit.position {
-            area += fan_triangle(&o, &entry.point, &exit.point);
+            area += fan_along(&o, &entry.point, &exit.point, &edge_normal(entry.edge));
         } else {
             let mut edge = entry.edge;
             let mut from = entry.point;
             while edge != exit.edge {
                 let to = corners[(edge + 1) % m];
-                area += fan_triangle(&o, &from, &to);
+                area += fan_along(&o, &from, &to, &edge_normal(edge));
                 from = to;
                 edge = (edge + 1) % m;
             }
-            area += fan_triangle(&o, &from, &exit.point);
+            area += fan_along(&o, &from, &exit.point, &edge_normal(edge));
         }
         // Along the circle from the exit to the next entry: a sector of the cap.
         area += arc_angle(&circle, row, diagram, exit, next) * circle.versine;

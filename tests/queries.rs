@@ -91,7 +91,8 @@ fn check_locate(rows: &[Row], seed: u64) {
     let points = query_points(&d, seed, 3000);
     let located = locator.locate_many(&points);
     for (p, &cell) in points.iter().zip(&located) {
-        let q = unit(*p);
+        // The query is the exact direction of the given vector (not normalised again).
+        let q = *p;
         assert_eq!(cell, brute_owner(&d, &q), "locate({p:?})");
         assert_eq!(
             locator.in_union(*p),

@@ -9,7 +9,7 @@
 //! and blank lines are skipped and are not data rows. Every row must have as many fields as
 //! the header.
 
-use crate::cap::{lon_lat_to_vector, normalise, Cap, CapError, RadiusUnit};
+use crate::cap::{lon_lat_to_vector, Cap, CapError, RadiusUnit};
 use csv::{ByteRecord, ReaderBuilder, Trim};
 use std::io::{BufRead, BufReader, Read};
 
@@ -220,13 +220,14 @@ impl RowReader<'_> {
                 value: v[bad],
             }));
         }
-        normalise(v).ok_or_else(|| {
-            let column = match self.layout.centre {
-                CentreColumns::Vector { xyz } => xyz.map(|k| self.layout.names[k].clone()),
-                CentreColumns::LonLat { .. } => unreachable!("bug: lon,lat gave a zero vector"),
-            };
-            self.error(column.join(","), Problem::ZeroVector)
-        })
+        if v.iter().any(|&x| x != 0.0) {
+            return Ok(v);
+        }
+        let column = match self.layout.centre {
+            CentreColumns::Vector { xyz } => xyz.map(|k| self.layout.names[k].clone()),
+            CentreColumns::LonLat { .. } => unreachable!("bug: lon,lat gave a zero vector"),
+        };
+        Err(self.error(column.join(","), Problem::ZeroVector))
     }
 }
 
@@ -386,7 +387,8 @@ pub fn read_caps<R: Read>(input: R, unit: RadiusUnit) -> Result<CapTable, InputE
     })
 }
 
-/// Query points (unit vectors, normalised once in f64) from CSV with `lon,lat` or `x,y,z`.
+/// Query points from CSV with `lon,lat` (unit vectors) or `x,y,z` (the given non-zero
+/// vectors, not normalised: the query is their exact direction).
 pub fn read_points<R: Read>(input: R) -> Result<Vec<[f64; 3]>, InputError> {
     let mut points = Vec::new();
     for_each_row(input, false, |row| {

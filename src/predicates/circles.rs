@@ -273,6 +273,41 @@ pub fn cap_nonempty(a: &Row) -> bool {
     decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a)) != Sign::Negative
 }
 
+/// `sign(|c|^2 - t^2)` for the row `a = (c, t)`, exactly: `Positive` = a cap of positive
+/// radius, `Zero` = a single point, `Negative` = empty.
+pub fn cap_extent(a: &Row) -> Sign {
+    decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a))
+}
+
+/// `a x b` in one coordinate (`k`), the polynomial tested by [`same_direction`].
+fn cross_component<N: Number>(a: &[f64; 3], b: &[f64; 3], k: usize) -> N {
+    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+    N::from_f64(a[i]) * N::from_f64(b[j]) - N::from_f64(a[j]) * N::from_f64(b[i])
+}
+
+/// `a . b`, the polynomial tested by [`same_direction`].
+fn vector_dot<N: Number>(a: &[f64; 3], b: &[f64; 3]) -> N {
+    let (a, b) = (
+        [0, 1, 2].map(|k| N::from_f64(a[k])),
+        [0, 1, 2].map(|k| N::from_f64(b[k])),
+    );
+    dot(&a, &b)
+}
+
+/// Whether the non-zero vectors `a` and `b` point in exactly the same direction
+/// (`a x b = 0` and `a . b > 0`), exactly.
+pub fn same_direction(a: &[f64; 3], b: &[f64; 3]) -> bool {
+    (0..3).all(|k| {
+        decide_polynomial(
+            || cross_component::<Interval>(a, b, k),
+            || cross_component::<Exact>(a, b, k),
+        ) == Sign::Zero
+    }) && decide_polynomial(
+        || vector_dot::<Interval>(a, b),
+        || vector_dot::<Exact>(a, b),
+    ) == Sign::Positive
+}
+
 /// How the circles of caps `a` and `b` meet, exactly: `Positive` = they cross in two points,
 /// `Zero` = they touch in one point (tangent caps, internally or externally), `Negative` =
 /// they do not meet (disjoint caps, or one cap strictly inside the other).

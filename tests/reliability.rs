@@ -1,0 +1,243 @@
+//! Point caps, tiny radii and radii next to 90 degrees, as users mean them: each case has an
+//! answer known from the geometry (a closed form or the angle the test itself constructs).
+//! Fixed seeds throughout.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use spherical_laguerre::components::components;
+use spherical_laguerre::locate::Locator;
+use spherical_laguerre::union::{cap_contributions, union_boundary};
+use spherical_laguerre::{diagram, Cap, Diagram, Method, RadiusUnit};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+const DEG: RadiusUnit = RadiusUnit::Degrees;
+const RAD: RadiusUnit = RadiusUnit::Radians;
+
+fn build(caps: &[Cap], method: Method) -> Diagram {
+    diagram(caps, method).expect("non-empty input")
+}
+
+fn random_unit(rng: &mut ChaCha8Rng) -> [f64; 3] {
+    loop {
+        let v = [0, 1, 2].map(|_| rng.gen_range(-1.0..1.0));
+        let n2: f64 = v.iter().map(|x| x * x).sum();
+        if n2 > 1e-4 && n2 <= 1.0 {
+            let n = n2.sqrt();
+            return v.map(|x| x / n);
+        }
+    }
+}
+
+/// A unit vector orthogonal to the unit vector `c`.
+fn orthogonal(c: [f64; 3], rng: &mut ChaCha8Rng) -> [f64; 3] {
+    let w = random_unit(rng);
+    let d = w[0] * c[0] + w[1] * c[1] + w[2] * c[2];
+    let p = [0, 1, 2].map(|k| w[k] - d * c[k]);
+    let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+    p.map(|x| x / n)
+}
+
+/// The direction at angle `theta` from `c` towards the orthogonal unit vector `w`.
+fn towards(c: [f64; 3], w: [f64; 3], theta: f64) -> [f64; 3] {
+    let (s, co) = theta.sin_cos();
+    [0, 1, 2].map(|k| c[k] * co + w[k] * s)
+}
+
+/// The angle between two vectors, accurate also when it is tiny.
+fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let cross = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    let sin = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+    let cos = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    sin.atan2(cos)
+}
+
+/// The issue's loop: a point at `d` degrees from the centre of a 20 degree cap is one component
+/// with it, inside the union, and adds no area.
+#[test]
+fn point_inside_a_cap_joins_it() {
+    let cap = Cap::from_lon_lat(0.0, 0.0, 20.0, DEG).unwrap();
+    for d in [1.0, 3.0, 5.0, 6.0, 6.5, 7.0, 10.0, 19.999] {
+        let point = Cap::from_lon_lat(d, 0.0, 0.0, DEG).unwrap();
+        for method in [Method::Clip, Method::Hull] {
+            let both = build(&[cap, point], method);
+            assert_eq!(components(&both).count, 1, "point at {d} deg");
+            assert!(Locator::new(&both).in_union(point.direction()), "{d}");
+            let alone = union_boundary(&build(&[cap], method)).area;
+            let area = union_boundary(&both).area;
+            assert!((area - alone).abs() < 1e-14, "{d}: {area} vs {alone}");
+            assert_eq!(cap_contributions(&both)[1], 0.0);
+        }
+    }
+    for d in [20.001, 25.0, 90.0, 180.0] {
+        let point = Cap::from_lon_lat(d, 0.0, 0.0, DEG).unwrap();
+        let both = build(&[cap, point], Method::Clip);
+        assert_eq!(components(&both).count, 2, "point at {d} deg");
+        assert!(Locator::new(&both).in_union(point.direction()), "{d}");
+    }
+}
+
+/// Points at random directions (whose normalised centres are often an ulp shorter or longer
+/// than 1) inside and outside caps of many sizes: components and membership follow the
+/// angle the test placed them at.
+#[test]
+fn points_follow_their_direction() {
+    let mut rng = ChaCha8Rng::seed_from_u64(90);
+    for case in 0..400 {
+        let c = random_unit(&mut rng);
+        let r = 10f64.powf(rng.gen_range(-6.0..0.15));
+        let inside = case % 2 == 0;
+        let theta = if inside { r * 0.5 } else { r * 1.5 };
+        let p = towards(c, orthogonal(c, &mut rng), theta);
+        let caps = [
+            Cap::from_vector(c, r, RAD).unwrap(),
+            Cap::from_vector(p, 0.0, RAD).unwrap(),
+        ];
+        let d = build(&caps, Method::Clip);
+        let expected = if inside { 1 } else { 2 };
+        assert_eq!(components(&d).count, expected, "case {case}, r {r}");
+        assert!(Locator::new(&d).in_union(p));
+        // Two points: one component iff the same direction.
+        let twice = [
+            caps[1],
+            Cap::from_vector(p.map(|x| x * 4.0), 0.0, RAD).unwrap(),
+        ];
+        assert_eq!(components(&build(&twice, Method::Hull)).count, 1);
+    }
+}
+
+/// Caps of radius `r` with centres `1.5 r` apart meet, `2.5 r` apart they do not; a cap far
+/// too small to resolve still contains its centre.
+#[test]
+fn small_caps_keep_their_size() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for r in [1e-7, 1e-5, 1e-3] {
+        for _ in 0..50 {
+            let c = random_unit(&mut rng);
+            let w = orthogonal(c, &mut rng);
+            for (gap, count) in [(1.5, 1), (2.5, 2)] {
+                let caps = [
+                    Cap::from_vector(c, r, RAD).unwrap(),
+                    Cap::from_vector(towards(c, w, gap * r), r, RAD).unwrap(),
+                ];
+                for method in [Method::Clip, Method::Hull] {
+                    let d = build(&caps, method);
+                    assert_eq!(components(&d).count, count, "r {r}, gap {gap} r");
+                }
+            }
+        }
+    }
+    for r in [1e-300, 1e-12, 1e-9, 1e-8, 1.1e-8, 2e-8, 5e-8] {
+        for _ in 0..50 {
+            let c = random_unit(&mut rng);
+            let caps = [
+                Cap::from_vector(c, r, RAD).unwrap(),
+                Cap::from_vector(c, 0.0, RAD).unwrap(),
+            ];
+            let d = build(&caps, Method::Clip);
+            assert!(Locator::new(&d).in_union(c), "r {r}");
+            assert_eq!(components(&d).count, 1, "r {r}");
+        }
+    }
+}
+
+/// 100,000 directions inside or outside random caps by at least 1e-9 rad (radii from 1e-6 rad
+/// to 86 degrees): `in_union` and `components` (the direction as a point cap) agree with the
+/// angle they were placed at, against every cap of the diagram.
+#[test]
+fn membership_with_margins_matches_brute_force() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let mut checked = 0;
+    for _ in 0..1000 {
+        let caps: Vec<(f64, [f64; 3])> = (0..8)
+            .map(|_| (10f64.powf(rng.gen_range(-6.0..0.18)), random_unit(&mut rng)))
+            .collect();
+        let list: Vec<Cap> = caps
+            .iter()
+            .map(|&(r, c)| Cap::from_vector(c, r, RAD).unwrap())
+            .collect();
+        let d = build(&list, Method::Clip);
+        let locator = Locator::new(&d);
+        for q in 0..100 {
+            let (r, c) = caps[q % caps.len()];
+            let margin = 1e-9 * (1.0 + rng.gen_range(0.0..4.0));
+            let sign = if rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+            let p = towards(c, orthogonal(c, &mut rng), (r + sign * margin).max(0.0));
+            // The truth: the placed angle against cap q, the f64 angle against the others,
+            // skipped when another cap's circle is within half the margin.
+            let mut inside = sign < 0.0;
+            let mut clear = true;
+            for (k, &(rk, ck)) in caps.iter().enumerate() {
+                if k != q % caps.len() {
+                    let gap = angle(p, ck) - rk;
+                    inside |= gap <= 0.0;
+                    clear &= gap.abs() > 5e-10;
+                }
+            }
+            if !clear {
+                continue;
+            }
+            checked += 1;
+            assert_eq!(
+                locator.in_union(p),
+                inside,
+                "r {r}, margin {}",
+                sign * margin
+            );
+            if q % 10 == 0 {
+                let mut with_point = list.clone();
+                with_point.push(Cap::from_vector(p, 0.0, RAD).unwrap());
+                let parts = components(&build(&with_point, Method::Hull));
+                let alone = components(&d).count;
+                assert_eq!(parts.count == alone, inside, "point at margin {margin}");
+            }
+        }
+    }
+    assert!(checked > 99_000, "{checked} cases decided");
+}
+
+/// Caps within an ulp or so of a hemisphere: the union area against the closed form of
+/// hemispheres on the coordinate axes (the part left uncovered is an orthant-like region).
+#[test]
+fn union_of_near_hemispheres() {
+    let near = [
+        (89.9999999999999, DEG),
+        (89.99999999999, DEG),
+        (FRAC_PI_2.next_down(), RAD),
+        (FRAC_PI_2.next_down().next_down().next_down(), RAD),
+    ];
+    let x = [1.0, 0.0, 0.0];
+    let y = [0.0, 1.0, 0.0];
+    let z = [0.0, 0.0, 1.0];
+    let neg = |v: [f64; 3]| v.map(|a: f64| -a);
+    // Uncovered by hemispheres at the given axes: none (opposite axes), a quarter sphere
+    // (two orthogonal), an eighth (three orthogonal).
+    let sets: [(Vec<[f64; 3]>, f64); 5] = [
+        (vec![x, y], 3.0 * PI),
+        (vec![x, y, z], 3.5 * PI),
+        (vec![x, neg(x), y, neg(y)], 4.0 * PI),
+        (vec![x, neg(x), y], 4.0 * PI),
+        (vec![x, y, neg(z), neg(x)], 4.0 * PI),
+    ];
+    for (radius, unit) in near {
+        for (axes, expected) in &sets {
+            let caps: Vec<Cap> = axes
+                .iter()
+                .map(|&a| Cap::from_vector(a, radius, unit).unwrap())
+                .collect();
+            for method in [Method::Clip, Method::Hull] {
+                let d = build(&caps, method);
+                let area = union_boundary(&d).area;
+                let sum: f64 = cap_contributions(&d).iter().sum();
+                assert!(
+                    (area - expected).abs() < 1e-9 && (sum - expected).abs() < 1e-9,
+                    "{} axes, radius {radius}: area {area}, contributions {sum}, not {expected}",
+                    axes.len()
+                );
+            }
+        }
+    }
+}
