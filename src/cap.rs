@@ -352,3 +352,69 @@ mod tests {
         assert!((huge[1] - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15);
     }
 }
+
+#[cfg(test)]
+mod resolution {
+    use super::*;
+
+    /// The radius of a plane `(c, t)`: `atan2(sqrt(|c|^2 - t^2), t)`, with `|c|^2 - t^2`
+    /// formed without cancellation (exact products, compensated sum).
+    fn plane_radius(row: &Row) -> f64 {
+        let c = [row[0], row[1], row[2]];
+        let t = row[3];
+        let gap = length_excess(c) + (1.0 - t) * (1.0 + t);
+        gap.max(0.0).sqrt().atan2(t)
+    }
+
+    /// The cosine of the plane's radius is the given one to within `2.3e-16` from 1.1e-8 rad
+    /// up, whatever the rounding of the normalised centre (the README's figure); below that
+    /// the cap is a point at its exact direction.
+    #[test]
+    fn plane_radius_error_is_bounded() {
+        let mut state = 99u64;
+        let mut worst = 0.0f64;
+        for step in 0..4000 {
+            let r = 1.1e-8 * (1.5e8f64).powf(step as f64 / 4000.0);
+            if r >= FRAC_PI_2 {
+                break;
+            }
+            let v = [0, 1, 2].map(|_| {
+                (crate::planes::splitmix64(&mut state) >> 11) as f64 / 2f64.powi(52) - 1.0
+            });
+            let cap = Cap::from_vector(v, r, RadiusUnit::Radians).unwrap();
+            assert!(!cap.is_point());
+            let rp = plane_radius(&cap.plane());
+            // cos r - cos r', without cancellation.
+            let error = (2.0 * (0.5 * (rp + r)).sin() * (0.5 * (rp - r)).sin()).abs();
+            let bound = 2.3e-16;
+            worst = worst.max(error / bound);
+            assert!(error <= bound, "r {r}: error {error} > {bound}");
+            let d = cap.direction();
+            assert!(d.iter().all(|x| x.abs() < 1.0) && d.iter().any(|x| x.abs() >= 0.5));
+        }
+        assert!(worst > 0.1, "the bound is not loose beyond use: {worst}");
+        for r in [0.0, 1e-300, 1e-9, 1.05e-8] {
+            let cap = Cap::from_vector([0.3, -0.2, 0.7], r, RadiusUnit::Radians).unwrap();
+            assert!(cap.is_point(), "{r}");
+            let p = cap.plane();
+            assert_eq!(p[3], 1.0);
+            assert!(length_excess([p[0], p[1], p[2]]) <= 0.0);
+        }
+    }
+
+    #[test]
+    fn scaling_keeps_the_direction() {
+        assert_eq!(
+            scale_to_unit_range([3.0, 0.0, -1.0]),
+            Some([0.75, 0.0, -0.25])
+        );
+        assert_eq!(
+            scale_to_unit_range([5e-324, 0.0, 0.0]),
+            Some([0.5, 0.0, 0.0])
+        );
+        let largest = scale_to_unit_range([f64::MAX, 0.0, 0.0]).unwrap()[0];
+        assert_eq!(largest, 1.0f64.next_down());
+        assert_eq!(scale_to_unit_range([0.0; 3]), None);
+        assert_eq!(scale_to_unit_range([f64::NAN, 1.0, 0.0]), None);
+    }
+}

@@ -3,7 +3,7 @@
 //!
 //! Format: a header line naming the columns (case-insensitive, surrounding spaces ignored),
 //! then one data row per line. `lon,lat` (also `longitude,latitude`) are degrees; `x,y,z` is
-//! any non-zero vector (normalised once in f64). When both sets are present, `lon,lat` is used.
+//! any non-zero vector (see [`Cap`] for what the cap keeps of it). When both sets are present, `lon,lat` is used.
 //! `radius` is in the unit chosen by the caller. Fields may be quoted (`"Washington, D.C."`). Every other column is kept as text, per row,
 //! so that later output formats can echo it (a station name, say). Lines starting with `#`
 //! and blank lines are skipped and are not data rows. Every row must have as many fields as
