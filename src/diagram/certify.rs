@@ -23,7 +23,7 @@
 //! `papers/CERTIFICATE.md` proves that these checks imply that the claim is the diagram.
 //! Flat inputs (all dual points in one plane: lunes between two antipodal vertices), a
 //! segment (two hemispheres) and a single distinct cap have their own, simpler checks. Every
-//! check is linear apart from sorting the half-edges (O(n log n)); the walks of step 3 start
+//! check is linear (a sort, only of an unsorted edge list, is O(n log n)); the walks of step 3 start
 //! from a nearby facet (caps in a spatial order), so they are short.
 
 use super::{Diagram, Edge};
@@ -669,72 +669,61 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Every edge seen by its two cells, with reversed endpoints; the implied edge list.
+    /// Every edge seen by its two cells, with reversed endpoints; the implied edge list. The
+    /// twin of an edge is found in the neighbour's own short list (neighbours are distinct per
+    /// cell, checked before), so this is linear and reads neighbouring cells only.
     fn check_half_edges(&mut self) {
         let claim = self.claim;
-        // (pair key, cell, index of the edge in the cell)
-        let mut halves: Vec<(u64, u32, u32)> = Vec::with_capacity(claim.cell_neighbors.len());
-        for i in 0..claim.len() as u32 {
-            for (k, &j) in claim.neighbors_of(i).iter().enumerate() {
-                let key = (u64::from(i.min(j)) << 32) | u64::from(i.max(j));
-                halves.push((key, i, k as u32));
-            }
-        }
-        radsort::sort_by_key(&mut halves, |h| h.0);
-        let ends = |i: u32, k: u32| {
+        let ends = |i: u32, k: usize| {
             let vertices = claim.vertices_of(i);
-            let m = vertices.len();
-            [vertices[k as usize], vertices[(k as usize + 1) % m]]
+            [vertices[k], vertices[(k + 1) % vertices.len()]]
         };
-        let mut implied = Vec::with_capacity(halves.len() / 2);
-        for group in halves.chunk_by(|a, b| a.0 == b.0) {
-            let (lo, hi) = ((group[0].0 >> 32) as u32, group[0].0 as u32);
-            match group {
-                [a, b] if a.1 != b.1 => {
-                    let (low, high) = if a.1 == lo { (a, b) } else { (b, a) };
-                    let seen_low = ends(low.1, low.2);
-                    let seen_high = ends(high.1, high.2);
-                    if seen_low == seen_high {
-                        self.report(
-                            FlawKind::Edge,
-                            format!(
-                                "cells {lo} and {hi} both run their common edge from vertex {} \
-                                 to vertex {}: one of them is oriented clockwise (its vertex \
-                                 list is reversed)",
-                                seen_low[0], seen_low[1]
-                            ),
-                        );
-                    } else if seen_low != [seen_high[1], seen_high[0]] {
-                        self.report(
-                            FlawKind::Edge,
-                            format!(
-                                "cells {lo} and {hi} disagree on their common edge: cell {lo} \
-                                 runs it from vertex {} to {}, cell {hi} from {} to {}",
-                                seen_low[0], seen_low[1], seen_high[0], seen_high[1]
-                            ),
-                        );
-                    }
-                    implied.push(Edge {
-                        cells: [lo, hi],
-                        vertices: Some(seen_low),
-                    });
-                }
-                [one] => {
-                    let other = if one.1 == lo { hi } else { lo };
+        let mut implied = Vec::with_capacity(claim.cell_neighbors.len() / 2);
+        let mut own: Vec<Edge> = Vec::new();
+        for i in 0..claim.len() as u32 {
+            own.clear();
+            for (k, &j) in claim.neighbors_of(i).iter().enumerate() {
+                let Some(twin) = claim.neighbors_of(j).iter().position(|&x| x == i) else {
                     self.report(
                         FlawKind::Edge,
                         format!(
-                            "cell {} lists cell {other} as a neighbour, but cell {other} does \
-                             not list cell {}",
-                            one.1, one.1
+                            "cell {i} lists cell {j} as a neighbour, but cell {j} does not list \
+                             cell {i}"
+                        ),
+                    );
+                    continue;
+                };
+                if j < i {
+                    continue;
+                }
+                let (seen_low, seen_high) = (ends(i, k), ends(j, twin));
+                if seen_low == seen_high {
+                    self.report(
+                        FlawKind::Edge,
+                        format!(
+                            "cells {i} and {j} both run their common edge from vertex {} to \
+                             vertex {}: one of them is oriented clockwise (its vertex list is \
+                             reversed)",
+                            seen_low[0], seen_low[1]
+                        ),
+                    );
+                } else if seen_low != [seen_high[1], seen_high[0]] {
+                    self.report(
+                        FlawKind::Edge,
+                        format!(
+                            "cells {i} and {j} disagree on their common edge: cell {i} runs it \
+                             from vertex {} to {}, cell {j} from {} to {}",
+                            seen_low[0], seen_low[1], seen_high[0], seen_high[1]
                         ),
                     );
                 }
-                _ => self.report(
-                    FlawKind::Edge,
-                    format!("cells {lo} and {hi} share {} edges", group.len()),
-                ),
+                own.push(Edge {
+                    cells: [i, j],
+                    vertices: Some(seen_low),
+                });
             }
+            own.sort_unstable_by_key(|e| e.cells);
+            implied.extend_from_slice(&own);
         }
         self.implied = implied;
     }
@@ -742,7 +731,9 @@ impl<'a> Checker<'a> {
     /// The claimed edge list equals the implied one.
     fn check_edge_list(&mut self) {
         let mut claimed = self.claim.edges.clone();
-        claimed.sort_unstable_by_key(|e| e.cells);
+        if !claimed.is_sorted_by_key(|e| e.cells) {
+            claimed.sort_unstable_by_key(|e| e.cells);
+        }
         let implied = std::mem::take(&mut self.implied);
         let (mut a, mut b) = (0, 0);
         while a < claimed.len() || b < implied.len() {
