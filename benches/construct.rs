@@ -2,15 +2,16 @@
 //!
 //! Benchmark ids are `construct/{hull,clip}/CASE/SIZE` for the cases `equal`, `scaled`, `big`,
 //! `clustered` and the sizes `1e3, 1e4, 1e5, 1e6`, and `prepare/CASE/SIZE` for turning the caps
-//! into [`Planes`] (the part of the pipeline both methods share). The timed routine is
-//! `diagram_of_planes(planes, method)` on a clone made outside the timed section; the diagram is
-//! dropped outside it too.
+//! into planes (the part of the pipeline both methods share). The timed routine is the
+//! construction from prepared caps (`internal::build`, which is `spherical_laguerre::diagram`
+//! without its preparation) on a clone made outside the timed section; the diagram is dropped
+//! outside it too. The `internal` hooks are not part of the library's API.
 //!
 //! Inputs are the CSVs `peers.py gen CASE N FILE` writes (`x,y,z,radius`, radius in radians),
 //! so the figures compare with Qhull on the same caps. `benches/prepare-inputs.sh` writes them
 //! into `target/bench-inputs/CASE-SIZE.csv`; a missing file is reported and its size skipped.
 //!
-//! Large blocks come from the heap as in `slvd` ([`spherical_laguerre::memory`]): after the
+//! Large blocks come from the heap as in `slvd` (`internal::reuse_freed_memory`): after the
 //! first iteration the construction reuses memory that is already mapped, so the medians
 //! exclude the first-touch page faults that a single `slvd` run pays.
 //!
@@ -27,9 +28,8 @@
 //! Criterion's own filter selects further: `cargo bench --bench construct -- construct/hull/equal`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, SamplingMode, Throughput};
-use spherical_laguerre::planes::Planes;
-use spherical_laguerre::predicates::exact_counts;
-use spherical_laguerre::{diagram_of_planes, Cap, Method, RadiusUnit};
+use spherical_laguerre::internal::{self, build, exact_fallbacks, reuse_freed_memory};
+use spherical_laguerre::{Cap, Method, RadiusUnit};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicIsize, Ordering};
@@ -188,7 +188,7 @@ fn configure(
 
 fn construct(c: &mut Criterion) {
     // The allocator setting `slvd` uses: each stage reuses the memory the previous one freed.
-    spherical_laguerre::memory::reuse_freed_memory();
+    reuse_freed_memory();
     let cases = selected("SLVD_BENCH_CASES", &CASES);
     let method_names: Vec<&str> = METHODS.iter().map(|m| m.name()).collect();
     let chosen = selected("SLVD_BENCH_METHODS", &method_names);
@@ -225,19 +225,23 @@ fn construct(c: &mut Criterion) {
             let mut prepare = c.benchmark_group(format!("prepare/{case}"));
             configure(&mut prepare, n);
             prepare.throughput(Throughput::Elements(n as u64));
-            prepare.bench_function(label, |b| b.iter(|| Planes::new(&caps)));
+            prepare.bench_function(label, |b| b.iter(|| internal::prepare(&caps)));
             prepare.finish();
 
-            let planes = Planes::new(&caps);
+            let Some(planes) = internal::prepare(&caps) else {
+                eprintln!("skipping {case}/{label}: no caps");
+                continue;
+            };
             for &method in &methods {
                 let id = format!("construct/{}/{case}/{label}", method.name());
-                let before = exact_counts();
+                let before = exact_fallbacks();
                 let input = planes.clone();
-                let (diagram, peak) = peak_heap(|| diagram_of_planes(input, method));
-                let counts = exact_counts().since(&before);
+                let (diagram, peak) = peak_heap(|| build(input, method));
+                let after = exact_fallbacks();
+                let counts: [u64; 4] = std::array::from_fn(|k| after[k] - before[k]);
                 eprintln!(
                     "{id}: {} non-empty cells of {}; peak heap growth {:.1} MB; \
-                     exact-stage runs {counts:?}",
+                     exact-stage runs (orient4, reference, proximity, other) {counts:?}",
                     diagram.nonempty_count(),
                     diagram.len(),
                     peak as f64 / 1e6
@@ -250,7 +254,7 @@ fn construct(c: &mut Criterion) {
                 group.bench_function(label, |b| {
                     b.iter_batched(
                         || planes.clone(),
-                        |input| diagram_of_planes(input, method),
+                        |input| build(input, method),
                         BatchSize::LargeInput,
                     )
                 });

@@ -5,9 +5,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use spherical_laguerre::locate::Locator;
-use spherical_laguerre::planes::Planes;
-use spherical_laguerre::{diagram_of_planes, Method};
+use spherical_laguerre::{diagram, Cap, Method, RadiusUnit};
 
 fn directions(seed: u64, count: usize) -> Vec<[f64; 3]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -34,13 +32,13 @@ fn locate(c: &mut Criterion) {
         Err(_) => vec![10_000, 1_000_000],
     };
     for n in sizes {
-        let t = 0.05f64.cos();
-        let rows = directions(1, n)
+        let caps: Vec<Cap> = directions(1, n)
             .into_iter()
-            .map(|u| [u[0], u[1], u[2], t])
+            .map(|u| Cap::from_vector(u, 0.05, RadiusUnit::Radians).expect("valid cap"))
             .collect();
-        let diagram = diagram_of_planes(Planes::from_rows(rows), Method::Hull);
-        let locator = Locator::new(&diagram);
+        let locator = diagram(&caps, Method::Hull)
+            .expect("non-empty input")
+            .locator();
         let queries = directions(2, 200_000);
         group.throughput(Throughput::Elements(queries.len() as u64));
         group.bench_with_input(BenchmarkId::new("equal", n), &queries, |b, q| {

@@ -1,7 +1,7 @@
 //! The input model: a cap (circle) on the unit sphere, built from a centre and an angular
 //! radius, validated once at the boundary.
 
-use crate::predicates::Row;
+use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
 
 /// Mean Earth radius (IUGG), the default sphere radius for radii in kilometres.
@@ -21,28 +21,49 @@ pub struct Cap {
 
 /// The unit of an input radius.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum RadiusUnit {
+    /// Degrees of arc.
     Degrees,
+    /// Radians of arc.
     Radians,
     /// Kilometres on a sphere of the given radius (km).
     Kilometres {
+        /// The radius of the sphere, in kilometres (for the Earth: [`EARTH_RADIUS_KM`]).
         sphere_radius_km: f64,
     },
 }
 
 /// Why a cap could not be built. Messages name the offending value.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum CapError {
+    /// An input value is NaN or infinite.
     #[error("{what} is not a finite number ({value})")]
-    NotFinite { what: &'static str, value: f64 },
+    NotFinite {
+        /// Which value: `x`, `y`, `z`, `longitude`, `latitude` or `radius`.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// The centre vector is zero, so it has no direction.
     #[error("the centre vector is zero")]
     ZeroCentre,
+    /// The latitude (degrees) is outside `[-90, 90]`.
     #[error("latitude {0} is outside [-90, 90] degrees")]
     LatitudeOutOfRange(f64),
+    /// The radius is negative.
     #[error("radius {0} is negative")]
     NegativeRadius(f64),
+    /// The radius is a quarter circle or more (the cap would not lie in an open hemisphere).
     #[error("radius {value} {unit} is not below a quarter circle (90 degrees, pi/2 rad)")]
-    RadiusTooLarge { value: f64, unit: &'static str },
+    RadiusTooLarge {
+        /// The radius, in the input unit.
+        value: f64,
+        /// The input unit: `deg`, `rad` or `km`.
+        unit: &'static str,
+    },
+    /// The sphere radius of [`RadiusUnit::Kilometres`] is not finite and positive.
     #[error("sphere radius {0} km must be finite and positive")]
     BadSphereRadius(f64),
 }
@@ -58,8 +79,35 @@ impl RadiusUnit {
 }
 
 impl Cap {
-    /// A cap from a centre vector (any non-zero length) and a radius in `unit`.
-    pub fn from_vector(centre: [f64; 3], radius: f64, unit: RadiusUnit) -> Result<Cap, CapError> {
+    /// A cap from a centre vector (any non-zero length: it is normalised once, in f64) and a
+    /// radius in `unit` (`0 <= radius <` a quarter circle; radius 0 is a point). The centre is
+    /// an `[f64; 3]` or a nalgebra `Vector3<f64>`.
+    ///
+    /// # Errors
+    ///
+    /// A [`CapError`] naming the value: a non-finite entry, a zero vector, a negative radius
+    /// or one of 90° or more, a bad sphere radius.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use spherical_laguerre::{Cap, CapError, RadiusUnit};
+    ///
+    /// let a = Cap::from_vector([0.0, 0.0, 2.0], 10.0, RadiusUnit::Degrees)?;
+    /// let b = Cap::from_vector(Vector3::new(0.0, 0.0, 1.0), 10.0, RadiusUnit::Degrees)?;
+    /// assert_eq!(a, b);
+    /// assert_eq!(a.centre(), [0.0, 0.0, 1.0]);
+    /// assert_eq!(
+    ///     Cap::from_vector([0.0; 3], 1.0, RadiusUnit::Radians),
+    ///     Err(CapError::ZeroCentre)
+    /// );
+    /// # Ok::<(), CapError>(())
+    /// ```
+    pub fn from_vector(
+        centre: impl Into<[f64; 3]>,
+        radius: f64,
+        unit: RadiusUnit,
+    ) -> Result<Cap, CapError> {
+        let centre: [f64; 3] = centre.into();
         for (value, what) in centre.iter().zip(["x", "y", "z"]) {
             finite(*value, what)?;
         }
@@ -72,7 +120,21 @@ impl Cap {
         })
     }
 
-    /// A cap from longitude and latitude in degrees and a radius in `unit`.
+    /// A cap from longitude and latitude in degrees (exact at multiples of 90°) and a radius
+    /// in `unit`.
+    ///
+    /// # Errors
+    ///
+    /// As [`Cap::from_vector`], and [`CapError::LatitudeOutOfRange`].
+    ///
+    /// ```
+    /// use spherical_laguerre::{Cap, RadiusUnit, EARTH_RADIUS_KM};
+    ///
+    /// let km = RadiusUnit::Kilometres { sphere_radius_km: EARTH_RADIUS_KM };
+    /// let tokyo = Cap::from_lon_lat(139.69, 35.69, 900.0, km)?;
+    /// assert!((tokyo.radius() - 900.0 / EARTH_RADIUS_KM).abs() < 1e-15);
+    /// # Ok::<(), spherical_laguerre::CapError>(())
+    /// ```
     pub fn from_lon_lat(
         lon: f64,
         lat: f64,
@@ -87,6 +149,11 @@ impl Cap {
         self.centre
     }
 
+    /// The unit centre vector, as a nalgebra vector.
+    pub fn centre_vector(&self) -> Vector3<f64> {
+        Vector3::from(self.centre)
+    }
+
     /// The angular radius in radians.
     pub fn radius(&self) -> f64 {
         self.radius
@@ -99,7 +166,7 @@ impl Cap {
 
     /// The homogeneous plane `h = (c, cos r)`: the plane `x . c = cos r` of the circle, and
     /// (up to the factor `cos r`) the dual point `c / cos r`.
-    pub fn plane(&self) -> Row {
+    pub fn plane(&self) -> [f64; 4] {
         let [x, y, z] = self.centre;
         [x, y, z, self.cos_radius]
     }
@@ -115,7 +182,7 @@ fn finite(value: f64, what: &'static str) -> Result<f64, CapError> {
 
 /// `v / |v|` in f64, scaled first so that neither huge nor subnormal entries lose the direction;
 /// `None` for the zero vector.
-pub fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
+pub(crate) fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
     let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if largest == 0.0 || !largest.is_finite() {
         return None;
@@ -127,7 +194,7 @@ pub fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// The unit vector at longitude `lon` and latitude `lat` (degrees); exact at multiples of 90.
-pub fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
+pub(crate) fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
     finite(lon, "longitude")?;
     finite(lat, "latitude")?;
     if lat.abs() > 90.0 {
@@ -140,7 +207,7 @@ pub fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
 
 /// `(sin x, cos x)` for `x` in degrees, reduced exactly to `[-45, 45]` first, so that multiples
 /// of 90 degrees give exact zeros and ones.
-pub fn sin_cos_degrees(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_degrees(x: f64) -> (f64, f64) {
     let reduced = x % 360.0; // exact
     let quadrant = (reduced / 90.0).round();
     let r = (reduced - 90.0 * quadrant).to_radians(); // the difference is exact

@@ -3,7 +3,7 @@
 //! Two caps are in one component when a chain of pairwise meeting closed caps joins them
 //! (tangent caps meet). Joined are:
 //! 1. Laguerre Delaunay neighbours whose caps meet (the paper's rule);
-//! 2. every cap and the owner of its centre, when they meet (MATH.md section 6: this reaches
+//! 2. every cap and the owner of its centre, when they meet (`papers/queries.md`, section 4: this reaches
 //!    caps with an empty cell and caps whose cell lies away from the cap, which rule 1 misses;
 //!    the owner's cap always contains the centre of a non-empty cap);
 //! 3. every duplicate row and the row it repeats.
@@ -14,7 +14,7 @@
 //! point is in both caps (both proximities equal the maximum, which is at least 1), so
 //! neighbours `o, o'` meet and rule 1 joins them; the first owner is joined to `a` by rule 2
 //! (its proximity at `a`'s exact centre direction is at least `L_a >= 1`). The same holds from
-//! `x` to `b`'s centre. Every decision is the exact [`caps_meet`]; the centres are located
+//! `x` to `b`'s centre. Every decision is the exact `caps_meet` predicate; the centres are located
 //! as given by their rows (no rounding of the direction).
 
 use crate::diagram::Diagram;
@@ -22,7 +22,9 @@ use crate::locate::Locator;
 use crate::predicates::caps_meet;
 
 /// The components of the union of the caps.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub struct Components {
     /// Number of components.
     pub count: u32,
@@ -74,7 +76,7 @@ pub fn components(diagram: &Diagram) -> Components {
 }
 
 /// [`components`] reusing an existing locator of the same diagram.
-pub fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
+pub(crate) fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
     let n = diagram.len();
     let mut sets = DisjointSets::new(n);
     for [i, j] in diagram.delaunay() {

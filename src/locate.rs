@@ -4,10 +4,10 @@
 //! owner of the centre of a bucket of a cube-map grid over the sphere (one to two buckets per
 //! non-empty cell, each owner found during preprocessing by a walk from the previous bucket's
 //! owner along a Hilbert curve), then walks greedily on the Laguerre Delaunay graph: from cell `i` it moves to the first
-//! neighbour `j` with `L_j(u) > L_i(u)` (exact, [`compare_proximity`]). The proximity
+//! neighbour `j` with `L_j(u) > L_i(u)` (exact, `compare_proximity`). The proximity
 //! `L_i(u) = u . P_i*` is a linear function of the dual point and the Delaunay graph is the
-//! edge graph of conv(G*), so a cell no neighbour beats is a global maximum (MATH.md
-//! section 6).
+//! edge graph of conv(G*), so a cell no neighbour beats is a global maximum
+//! (`papers/queries.md`, section 1).
 //!
 //! Tie rule: when several non-empty cells attain the maximal proximity (`u` on an edge or at a
 //! vertex), the answer is the smallest generator index among them. The tied cells are the

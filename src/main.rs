@@ -1,5 +1,10 @@
 //! `slvd`: the command line of the spherical Laguerre Voronoi diagram library.
 //!
+//! The whole program lives in the library, in its `cli` module (compiled with the feature
+//! `cli`), so that it can use the library's internals; this file only calls its entry point,
+//! `spherical_laguerre::internal::slvd_main`, which is hidden from the library's documentation
+//! and is not part of its API.
+//!
 //! Subcommands: `diagram` (the diagram as JSON, or a summary), `check` (both algorithms,
 //! compared), `explain` (the polytope I(G) beside the hull C(G*), for teaching), and the
 //! queries answered through the diagram: `locate` (owner of each query point and whether it
@@ -8,8 +13,6 @@
 //! 0 success, 1 the two methods disagree (`check`), 2 bad input or usage. User input never
 //! makes it panic; errors read `slvd: <file>: row N (line L), column C: ...`.
 
-mod cli;
-
 fn main() -> std::process::ExitCode {
-    cli::main()
+    spherical_laguerre::internal::slvd_main()
 }

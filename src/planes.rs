@@ -76,10 +76,6 @@ impl Planes {
         self.rows.len()
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
-    }
-
     /// The plane of row `i`.
     #[inline]
     pub fn row(&self, i: u32) -> &Row {

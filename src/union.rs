@@ -3,19 +3,19 @@
 //! In cell `i` the union is exactly the part of cap `i` in the cell (the owner has the largest
 //! proximity, and `u` is in the union iff that proximity is at least 1), so the union is the
 //! disjoint union of the pieces `cap_i ∩ cell_i`, and its boundary is made of the arcs of each
-//! circle inside its own cell (MATH.md section 6).
+//! circle inside its own cell (`papers/queries.md`, section 3).
 //!
 //! Circle `i` meets the edge of cell `i` with neighbour `j` only at the crossings of circles
 //! `i` and `j` (on the bisector `L_i = L_j`, and on circle `i` `L_i = 1`). A crossing lies in
 //! the edge iff it is strictly inside neither cap of the generators at the edge's two end
-//! vertices ([`crossing_side`]). Walking the cell boundary counter-clockwise, the boundary
-//! enters cap `i` at a [`Branch::Minus`] crossing and leaves it at a [`Branch::Plus`] crossing
+//! vertices (`crossing_side`). Walking the cell boundary counter-clockwise, the boundary
+//! enters cap `i` at a `Branch::Minus` crossing and leaves it at a `Branch::Plus` crossing
 //! (within one edge the `Minus` one comes first); the circle arcs inside the cell run
 //! counter-clockwise from each `Plus` crossing to the next `Minus` crossing. Tangent circles
 //! (one touching point) change nothing and are skipped; two crossings at one vertex of the
 //! same kind are one event, of opposite kinds the boundary only touches the circle there.
 //! With no crossing at all, the circle lies inside the cell (a full circle), or the cell lies
-//! inside the cap, or they are apart: decided by [`vertex_in_cap`] on the vertices and the
+//! inside the cap, or they are apart: decided by `vertex_in_cap` on the vertices and the
 //! side of the cap's centre. All of these decisions are exact; the crossing points and the
 //! areas are computed in f64.
 //!
@@ -39,17 +39,25 @@ use std::f64::consts::{PI, TAU};
 type V3 = Vector3<f64>;
 
 /// One arc of the union boundary, counter-clockwise around its own cap (the union on its left).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-#[serde(untagged)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(untagged))]
+#[non_exhaustive]
 pub enum Arc {
     /// The part of circle `circle` from `from` to `to`, counter-clockwise around its centre.
     Part {
+        /// The cap whose circle this is.
         circle: u32,
+        /// Where the arc starts (a crossing with another circle; unit vector, rounded).
         from: [f64; 3],
+        /// Where the arc ends (unit vector, rounded).
         to: [f64; 3],
     },
     /// The whole circle `circle` (its cap meets no other cap's cell).
-    Full { circle: u32 },
+    Full {
+        /// The cap whose circle this is.
+        circle: u32,
+    },
 }
 
 impl Arc {
@@ -63,6 +71,7 @@ impl Arc {
 
 /// The boundary of the union of the caps and its area.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct UnionBoundary {
     /// Area of the union in steradians.
     pub area: f64,
@@ -485,7 +494,7 @@ fn boundary_piece(
 ///   centre is strictly nearer to the cap than to `j` ([`compare_proximity`]);
 /// - with different neighbours `j` (exit) and `k` (entry): along the circle the part inside
 ///   cap `k` runs from the entry (`Minus` of `i, k`) to the `Plus` crossing of `i, k`; an
-///   exit strictly inside cap `k` ([`crossing_side`]) therefore comes just after the entry,
+///   exit strictly inside cap `k` (`crossing_side`) therefore comes just after the entry,
 ///   and the arc from it round to the entry is the long one; an exit outside cap `k` comes
 ///   just before the entry.
 fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry: &Event) -> f64 {

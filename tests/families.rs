@@ -1,4 +1,4 @@
-//! The degenerate and small families of MATH.md section 5, with expectations worked out by
+//! The degenerate and small families of `papers/degenerate-cases.md`, with expectations worked out by
 //! hand, for both methods. Every diagram is validated (`common::build`) and checked against
 //! brute force. Ordered by size.
 
@@ -6,8 +6,7 @@ mod common;
 
 use approx::assert_relative_eq;
 use common::*;
-use spherical_laguerre::diagram::compare;
-use spherical_laguerre::{Cap, Diagram, Method};
+use spherical_laguerre::{compare, Cap, Diagram, Method};
 use std::f64::consts::PI;
 
 const METHODS: [Method; 2] = [Method::Clip, Method::Hull];
@@ -73,11 +72,11 @@ fn concentric_caps_bigger_owns_the_near_hemisphere() {
     let centre = [0.2, 0.3, 0.9];
     each_method("concentric", &concentric(centre, &[0.1, 0.7]), |d| {
         assert_eq!(d.nonempty_count(), 2);
-        assert_eq!(maximisers(d.planes(), centre), vec![1]);
-        assert_eq!(maximisers(d.planes(), centre.map(|x| -x)), vec![0]);
+        assert_eq!(maximisers(&rows(d), centre), vec![1]);
+        assert_eq!(maximisers(&rows(d), centre.map(|x| -x)), vec![0]);
         // The bisector is the great circle at pi/2 from the centre.
         let n = d.edge_normal(&d.edges()[0]);
-        let c = spherical_laguerre::cap::normalise(centre).unwrap();
+        let c = normalise(centre).unwrap();
         assert!((dot(n, c).abs() - 1.0).abs() < 1e-12);
     });
 }
@@ -329,21 +328,22 @@ fn caps_of_radius_zero_are_the_ordinary_voronoi_diagram() {
 /// exact rational dual points: the cosine of the interior angle is rounded once from its exact
 /// square, so the angle is accurate to a few ulps however close the points are.
 fn exact_exterior_angle(diagram: &Diagram, p: u32, i: u32, q: u32) -> f64 {
-    use rug::Rational;
+    use num_rational::BigRational as Rational;
+    use num_traits::{ToPrimitive, Zero};
     let point = |g: u32| {
-        let h = diagram.plane(g);
-        let t = Rational::from_f64(h[3]).unwrap();
-        [0, 1, 2].map(|k| Rational::from_f64(h[k]).unwrap() / &t)
+        let h = diagram.cap_plane(g).expect("row in range");
+        let t = Rational::from_float(h[3]).unwrap();
+        [0, 1, 2].map(|k| Rational::from_float(h[k]).unwrap() / &t)
     };
     let (pp, pi, pq) = (point(p), point(i), point(q));
-    let to_p: Vec<Rational> = (0..3).map(|k| Rational::from(&pp[k] - &pi[k])).collect();
-    let to_q: Vec<Rational> = (0..3).map(|k| Rational::from(&pq[k] - &pi[k])).collect();
-    let dot = |a: &[Rational], b: &[Rational]| {
-        (0..3).fold(Rational::new(), |s, k| s + Rational::from(&a[k] * &b[k]))
-    };
+    let to_p: Vec<Rational> = (0..3).map(|k| &pp[k] - &pi[k]).collect();
+    let to_q: Vec<Rational> = (0..3).map(|k| &pq[k] - &pi[k]).collect();
+    let dot =
+        |a: &[Rational], b: &[Rational]| (0..3).fold(Rational::zero(), |s, k| s + &a[k] * &b[k]);
     let inner = dot(&to_p, &to_q);
-    let square = Rational::from(&inner * &inner) / (dot(&to_p, &to_p) * dot(&to_q, &to_q));
-    let cosine = square.to_f64().sqrt().copysign(inner.to_f64());
+    let square = &inner * &inner / (dot(&to_p, &to_p) * dot(&to_q, &to_q));
+    let f = |x: &Rational| x.to_f64().expect("finite");
+    let cosine = f(&square).sqrt().copysign(f(&inner));
     PI - cosine.acos()
 }
 

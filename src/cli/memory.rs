@@ -1,5 +1,6 @@
-//! Allocator settings for programs that build large diagrams (speed only). The library never
-//! calls this itself: `slvd` does, and so do the construction benches.
+//! Allocator settings for programs that build large diagrams (speed only). It is process-wide,
+//! so it belongs to the program and not to the library: `slvd` calls it, and so do the
+//! construction benches.
 
 /// Serve large allocations from the heap, where the next allocation reuses a freed block,
 /// instead of mapping fresh memory for each one (glibc's default for blocks above 128 KiB to

@@ -2,7 +2,10 @@
 
 mod check;
 mod explain;
+mod memory;
 mod queries;
+
+pub use memory::reuse_freed_memory;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use spherical_laguerre::cap::{Cap, RadiusUnit, EARTH_RADIUS_KM};
@@ -220,7 +223,7 @@ fn emit<W: Write>(
 /// Build the diagram of `caps` (at least one) and measure the construction: the exact
 /// fallbacks it caused and its time in seconds, from the caps to the finished diagram.
 pub(crate) fn construct(caps: &[Cap], method: Method) -> (Diagram, ExactCounts, f64) {
-    spherical_laguerre::memory::reuse_freed_memory();
+    reuse_freed_memory();
     let before = exact_counts();
     let start = Instant::now();
     let diagram = diagram_of_planes(Planes::new(caps), method);

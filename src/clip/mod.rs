@@ -1,7 +1,7 @@
 //! Algorithm 1: the diagram as the central projection of the polytope `I_v`, built by clipping
 //! a bounded polytope with the half-spaces of the caps one by one.
 //!
-//! MATH.md section 4: with `v` strictly inside conv(G*), the polytope
+//! `papers/shifted-frame.md`: with `v` strictly inside conv(G*), the polytope
 //! `I_v = {y : y . (P_i* - v) <= 1 for all i}` is bounded, contains the origin, and its central
 //! projection is the whole diagram, also when `I(G)` itself is unbounded. Its planes are
 //! `h_i M` with `det M = 1`, so every `orient4` on them equals `orient4` on the original rows:

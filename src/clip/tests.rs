@@ -1,5 +1,5 @@
 //! Tests of Algorithm 1: the clipping engine alone, the ascent against floating point, and the
-//! diagrams of the degenerate families of MATH.md section 5 against brute force.
+//! diagrams of the degenerate families of `papers/degenerate-cases.md` against brute force.
 
 use super::clipping::{Clip, Scratch, WORK};
 use super::polytope::Polytope;

@@ -1,6 +1,6 @@
 //! The one way to make a [`Diagram`]: from the face structure of conv(G*).
 //!
-//! The diagram is the normal fan of conv(G*) cut by the sphere (MATH.md section 2): a facet is a
+//! The diagram is the normal fan of conv(G*) cut by the sphere (`papers/diagram.md`): a facet is a
 //! Voronoi vertex (its outward normal), a hull edge is a Voronoi edge, a hull vertex is a
 //! non-empty cell. Both algorithms describe what they found as a [`DualComplex`]; everything
 //! combinatorial is already decided there, the builder only orders, numbers and measures.

@@ -12,31 +12,61 @@ use std::fmt;
 
 /// One combinatorial difference between diagram `a` and diagram `b`.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Difference {
     /// The diagrams have different numbers of generators; nothing else is compared.
-    Len { a: usize, b: usize },
-    /// Cell `generator` is non-empty in exactly one of them (`nonempty_in_a` says which).
-    Emptiness { generator: u32, nonempty_in_a: bool },
-    /// Cell `generator` is non-empty in both, with different cyclic neighbour sequences (each
-    /// rotated to start at its smallest neighbour).
-    Neighbors {
+    Len {
+        /// Generators of `a`.
+        a: usize,
+        /// Generators of `b`.
+        b: usize,
+    },
+    /// Cell `generator` is non-empty in exactly one of them.
+    Emptiness {
+        /// The cell.
         generator: u32,
+        /// Whether it is the one of `a` that is non-empty.
+        nonempty_in_a: bool,
+    },
+    /// Cell `generator` is non-empty in both, with different cyclic neighbour sequences.
+    Neighbors {
+        /// The cell.
+        generator: u32,
+        /// Its neighbours in `a`, rotated to start at the smallest.
         a: Vec<u32>,
+        /// Its neighbours in `b`, rotated to start at the smallest.
         b: Vec<u32>,
     },
     /// The Delaunay edge `cells` is in exactly one of them.
-    Delaunay { cells: [u32; 2], in_a: bool },
-    /// A vertex with the incident cells `cells` occurs `count_a` times in `a` and `count_b`
-    /// times in `b`.
+    Delaunay {
+        /// The two cells, in increasing order.
+        cells: [u32; 2],
+        /// Whether it is in `a` (and not in `b`).
+        in_a: bool,
+    },
+    /// A vertex with the incident cells `cells` occurs a different number of times.
     Vertex {
+        /// The cells around the vertex, sorted.
         cells: Vec<u32>,
+        /// How often it occurs in `a`.
         count_a: usize,
+        /// How often it occurs in `b`.
         count_b: usize,
     },
     /// The duplicate `[k, i]` is reported by exactly one of them.
-    Duplicate { pair: [u32; 2], in_a: bool },
+    Duplicate {
+        /// Row `k` repeating row `i`, as `[k, i]`.
+        pair: [u32; 2],
+        /// Whether it is reported by `a` (and not by `b`).
+        in_a: bool,
+    },
     /// More differences of the kind `kind` were found than are listed.
-    Omitted { kind: &'static str, count: usize },
+    Omitted {
+        /// The kind: `cell`, `neighbour`, `Delaunay edge`, `vertex` or `duplicate`.
+        kind: &'static str,
+        /// How many more.
+        count: usize,
+    },
 }
 
 impl fmt::Display for Difference {

@@ -1,8 +1,8 @@
-//! The diagram type shared by both construction algorithms.
+//! The diagram type shared by both construction algorithms, and the checks on it.
 //!
-//! A [`Diagram`] is built only through [`build`] from a [`DualComplex`], the face structure of
-//! the hull of the dual points that either algorithm reports. Its invariants (checked by
-//! [`Diagram::validate`]):
+//! A [`Diagram`] is built by [`crate::diagram()`]; inside the crate, only through `build` from
+//! a `DualComplex`, the face structure of the hull of the dual points that either algorithm
+//! reports. Its invariants (checked by [`Diagram::validate`]):
 //!
 //! - cell `i` is `None` (empty) unless `P_i*` is a vertex of conv(G*) and row `i` is no
 //!   duplicate; a non-empty cell lists its vertices counter-clockwise seen from outside the
@@ -18,16 +18,19 @@ mod builder;
 mod compare;
 mod validate;
 
-pub use builder::{build, DualComplex, FacetComplex};
+pub(crate) use builder::{build, DualComplex, FacetComplex};
 pub use compare::{compare, Difference};
 pub use validate::Violation;
 
+use crate::locate::Locator;
 use crate::planes::Planes;
 use crate::predicates::Row;
 
-/// Which algorithm built a diagram.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+/// Which algorithm builds a diagram. Both give the same diagram; `Hull` is usually faster.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+#[non_exhaustive]
 pub enum Method {
     /// Algorithm 1: clipping a polytope by the half-spaces `H(c_i)`.
     Clip,
@@ -36,6 +39,7 @@ pub enum Method {
 }
 
 impl Method {
+    /// The lowercase name: `"clip"` or `"hull"`.
     pub fn name(self) -> &'static str {
         match self {
             Method::Clip => "clip",
@@ -46,6 +50,7 @@ impl Method {
 
 /// An edge of the diagram: an arc of the bisector great circle of two cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct Edge {
     /// The two cells, `cells[0] < cells[1]`.
     pub cells: [u32; 2],
@@ -53,8 +58,10 @@ pub struct Edge {
     pub vertices: Option<[u32; 2]>,
 }
 
-/// A borrowed non-empty cell.
+/// A non-empty cell, borrowed from its diagram: a spherical polygon (or, with no vertex, a
+/// hemisphere or the whole sphere).
 #[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
 pub struct Cell<'a> {
     /// Vertex indices, counter-clockwise seen from outside.
     pub vertices: &'a [u32],
@@ -62,6 +69,25 @@ pub struct Cell<'a> {
     pub neighbors: &'a [u32],
     /// Area in steradians.
     pub area: f64,
+}
+
+/// What region `i` of a diagram is: a non-empty cell, or why it is empty.
+#[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
+pub enum Region<'a> {
+    /// Cap `i` owns a non-empty cell.
+    Cell(Cell<'a>),
+    /// Cap `i` owns no direction: at every point some other cap has a strictly larger
+    /// proximity, or an equal one with no direction left to it (its dual point lies inside,
+    /// or on the boundary without being a vertex of, the hull of the dual points).
+    Hidden,
+    /// Row `i` repeats the earlier row `of` (the same plane once rounded: the same centre
+    /// and radius), the first of its kind, which stands for both; region `of` says whether it
+    /// has a cell.
+    Duplicate {
+        /// The first row with the same plane.
+        of: u32,
+    },
 }
 
 /// The spherical Laguerre Voronoi diagram of a set of caps, with its Laguerre Delaunay edges.
@@ -89,7 +115,12 @@ pub struct Diagram {
     edges: Vec<Edge>,
 }
 
+/// Ids: cells (generators) are numbered by the input row, `0..len()`, duplicates and caps
+/// with empty cells included; vertices by their position in [`Diagram::vertices`]; edges by
+/// their position in [`Diagram::edges`]. Every method taking an id accepts any `u32`: an id out
+/// of range reads as an empty cell.
 impl Diagram {
+    /// The algorithm that built the diagram.
     pub fn method(&self) -> Method {
         self.method
     }
@@ -99,28 +130,42 @@ impl Diagram {
         self.nonempty.len()
     }
 
+    /// Whether the diagram has no generator (never, for a diagram built by
+    /// [`crate::diagram()`]).
     pub fn is_empty(&self) -> bool {
         self.nonempty.is_empty()
     }
 
     /// The planes the diagram was built from (with duplicates).
-    pub fn planes(&self) -> &Planes {
+    pub(crate) fn planes(&self) -> &Planes {
         &self.planes
     }
 
-    /// The plane `h_i = (c_i, cos r_i)` of generator `i`.
-    pub fn plane(&self, i: u32) -> &Row {
+    /// The plane `h_i = (c_i, cos r_i)` of generator `i` (in range).
+    pub(crate) fn plane(&self, i: u32) -> &Row {
         self.planes.row(i)
     }
 
-    /// Voronoi vertices (unit vectors, rounded).
+    /// The homogeneous plane `(c_i, cos r_i)` of cap `i` as the diagram was built from it (see
+    /// [`crate::Cap::plane`]), or `None` when `i` is out of range.
+    pub fn cap_plane(&self, i: u32) -> Option<[f64; 4]> {
+        self.planes.rows().get(i as usize).copied()
+    }
+
+    /// Voronoi vertices (unit vectors, rounded), indexed by vertex id.
     pub fn vertices(&self) -> &[[f64; 3]] {
         &self.vertices
     }
 
-    /// Cell `i`, or `None` when region `i` is empty.
+    /// Whether cell `i` is non-empty (false for an id out of range).
+    fn is_nonempty(&self, i: u32) -> bool {
+        self.nonempty.get(i as usize).copied().unwrap_or(false)
+    }
+
+    /// Cell `i`, or `None` when region `i` is empty (see [`Diagram::region`] for why) or `i`
+    /// is out of range.
     pub fn cell(&self, i: u32) -> Option<Cell<'_>> {
-        if !self.nonempty[i as usize] {
+        if !self.is_nonempty(i) {
             return None;
         }
         let p = self.cell_position[i as usize] as usize;
@@ -132,8 +177,44 @@ impl Diagram {
         })
     }
 
-    /// The generators whose cells share an edge with cell `i` (empty slice for empty cells).
+    /// The non-empty cells with their ids, in increasing order of id.
+    ///
+    /// ```
+    /// use spherical_laguerre::{diagram, Cap, Method, RadiusUnit};
+    ///
+    /// let caps: Vec<Cap> = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -1.0, -1.0]]
+    ///     .into_iter()
+    ///     .map(|c| Cap::from_vector(c, 20.0, RadiusUnit::Degrees))
+    ///     .collect::<Result<_, _>>()?;
+    /// let d = diagram(&caps, Method::Clip)?;
+    /// let total: f64 = d.cells().map(|(_, cell)| cell.area).sum();
+    /// assert!((total - 4.0 * std::f64::consts::PI).abs() < 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn cells(&self) -> impl Iterator<Item = (u32, Cell<'_>)> + '_ {
+        (0..self.len() as u32).filter_map(|i| self.cell(i).map(|cell| (i, cell)))
+    }
+
+    /// Region `i`: its cell, or why it is empty (a hidden cap or a duplicate row); `None`
+    /// when `i` is out of range.
+    pub fn region(&self, i: u32) -> Option<Region<'_>> {
+        if i as usize >= self.len() {
+            return None;
+        }
+        let owner = self.planes.owner(i);
+        Some(match self.cell(i) {
+            Some(cell) => Region::Cell(cell),
+            None if owner != i => Region::Duplicate { of: owner },
+            None => Region::Hidden,
+        })
+    }
+
+    /// The generators whose cells share an edge with cell `i` (empty slice for empty cells
+    /// and ids out of range).
     pub fn neighbors(&self, i: u32) -> &[u32] {
+        if !self.is_nonempty(i) {
+            return &[];
+        }
         let p = self.cell_position[i as usize] as usize;
         &self.cell_neighbors
             [self.neighbor_offsets[p] as usize..self.neighbor_offsets[p + 1] as usize]
@@ -144,17 +225,28 @@ impl Diagram {
         self.nonempty.iter().filter(|&&b| b).count()
     }
 
-    /// The edges, sorted by their cells.
+    /// The edges, sorted by their cells, indexed by edge id.
     pub fn edges(&self) -> &[Edge] {
         &self.edges
     }
 
-    /// The unit normal of an edge's great circle, pointing into `cells[0]`'s side:
-    /// `normalize(P_i* - P_j*)`, evaluated as `c_i t_j - c_j t_i` (the same direction) with an
-    /// error-free product per entry, so it stays accurate when the two dual points are close.
+    /// The unit normal of an edge's great circle, pointing into `cells[0]`'s side: see
+    /// [`Diagram::bisector_normal`]. `[0, 0, 0]` for an edge of another diagram whose cells are
+    /// not both in range.
     pub fn edge_normal(&self, edge: &Edge) -> [f64; 3] {
-        let d = bisector_normal(self.plane(edge.cells[0]), self.plane(edge.cells[1]));
-        crate::cap::normalise(d).unwrap_or([0.0, 0.0, 0.0])
+        self.bisector_normal(edge.cells[0], edge.cells[1])
+            .unwrap_or([0.0; 3])
+    }
+
+    /// The unit normal of the bisector great circle `L_i = L_j` of caps `i` and `j` (whether
+    /// or not their cells meet), pointing into `i`'s side: `normalize(P_i* - P_j*)`, evaluated
+    /// as `c_i t_j - c_j t_i` (the same direction) with an error-free product per entry, so it
+    /// stays accurate when the two dual points are close. `None` when `i` or `j` is out of
+    /// range; `[0, 0, 0]` when the two caps are the same.
+    pub fn bisector_normal(&self, i: u32, j: u32) -> Option<[f64; 3]> {
+        let rows = self.planes.rows();
+        let (a, b) = (rows.get(i as usize)?, rows.get(j as usize)?);
+        Some(crate::cap::normalise(bisector_normal(a, b)).unwrap_or([0.0; 3]))
     }
 
     /// Laguerre Delaunay edges: pairs `i < j` of cells sharing an edge, sorted.
@@ -165,6 +257,26 @@ impl Diagram {
     /// `[k, i]` for every row `k` repeating an earlier row `i` that owns the cell.
     pub fn duplicates(&self) -> Vec<[u32; 2]> {
         self.planes.duplicates()
+    }
+
+    /// A point-location index over this diagram: the owner of any direction, and whether it
+    /// lies in the union of the caps. It copies what it needs.
+    ///
+    /// ```
+    /// use spherical_laguerre::{diagram, Cap, Method, RadiusUnit};
+    ///
+    /// let caps = [
+    ///     Cap::from_lon_lat(0.0, 0.0, 10.0, RadiusUnit::Degrees)?,
+    ///     Cap::from_lon_lat(90.0, 0.0, 10.0, RadiusUnit::Degrees)?,
+    /// ];
+    /// let locator = diagram(&caps, Method::Hull)?.locator();
+    /// assert_eq!(locator.locate([1.0, 0.1, 0.0]), 0);
+    /// assert_eq!(locator.locate_many(&[[0.1, 1.0, 0.0], [1.0, 0.0, 0.0]]), [1, 0]);
+    /// assert!(!locator.in_union([0.0, 0.0, 1.0]));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn locator(&self) -> Locator {
+        Locator::new(self)
     }
 
     /// For every vertex, the generators of the cells around it, sorted.

@@ -21,20 +21,41 @@ use std::fmt;
 
 /// One broken invariant, naming the part of the diagram it concerns.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Violation {
     /// The storage itself is inconsistent (lengths, offsets, indices out of range); the other
     /// checks are skipped when one of these is found.
     Storage(String),
     /// Cell (generator) `cell` is wrong.
-    Cell { cell: u32, problem: String },
+    Cell {
+        /// The cell.
+        cell: u32,
+        /// What is wrong.
+        problem: String,
+    },
     /// The edge between `cells` (or the pair of cells said to share one) is wrong.
-    Edge { cells: [u32; 2], problem: String },
+    Edge {
+        /// The two cells.
+        cells: [u32; 2],
+        /// What is wrong.
+        problem: String,
+    },
     /// Vertex `vertex` is wrong.
-    Vertex { vertex: u32, problem: String },
+    Vertex {
+        /// The vertex id.
+        vertex: u32,
+        /// What is wrong.
+        problem: String,
+    },
     /// A property of the whole diagram (Euler's relation, total area) fails.
     Global(String),
     /// More violations of the kind `kind` were found than are listed.
-    Omitted { kind: &'static str, count: usize },
+    Omitted {
+        /// The kind: `storage`, `cell`, `edge`, `vertex` or `global`.
+        kind: &'static str,
+        /// How many more.
+        count: usize,
+    },
 }
 
 impl fmt::Display for Violation {
@@ -150,7 +171,7 @@ struct HalfEdge {
 }
 
 impl Diagram {
-    /// Check the invariants of MATH.md section 7 and of the [`Diagram`] documentation; returns
+    /// Check the invariants of `papers/diagram.md` (section 3) and of the [`Diagram`] documentation; returns
     /// the violations found (at most a few of each kind, then a count), or `Ok` when there are
     /// none. O(n log n).
     pub fn validate(&self) -> Result<(), Vec<Violation>> {

@@ -1,5 +1,5 @@
 //! Algorithm 2: the convex hull of the dual points `P_i* = c_i / t_i`, whose face structure is
-//! the diagram (MATH.md section 2).
+//! the diagram (`papers/diagram.md`).
 //!
 //! The hull is found from the homogeneous rows `h_i` with exact predicates only:
 //!

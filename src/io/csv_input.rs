@@ -14,7 +14,10 @@ use csv::{ByteRecord, ReaderBuilder, Trim};
 use std::io::{BufRead, BufReader, Read};
 
 /// Caps read from CSV, in data-row order, with the columns that were not used.
+///
+/// No output carries the unused columns yet (only the tests read them), hence the `allow`.
 #[derive(Clone, Debug)]
+#[allow(dead_code)]
 pub struct CapTable {
     /// One cap per data row.
     pub caps: Vec<Cap>,
@@ -27,6 +30,7 @@ pub struct CapTable {
 
 impl CapTable {
     /// The values of [`CapTable::extra_columns`] in data row `row`.
+    #[allow(dead_code)]
     pub fn extra(&self, row: usize) -> &[Box<str>] {
         let width = self.extra_columns.len();
         &self.extra_values[row * width..(row + 1) * width]

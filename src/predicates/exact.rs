@@ -5,7 +5,7 @@
 //! each column is shifted to its smallest exponent: a positive power-of-two factor per column
 //! changes no sign, and afterwards every entry is an integer.
 
-use rug::{Integer, Rational};
+use super::bigint::Integer;
 
 /// `mantissa * 2^exponent`, exactly.
 #[derive(Clone, Debug)]
@@ -23,7 +23,7 @@ impl Dyadic {
         );
         if x == 0.0 {
             return Dyadic {
-                mantissa: Integer::new(),
+                mantissa: Integer::zero(),
                 exponent: 0,
             };
         }
@@ -36,7 +36,7 @@ impl Dyadic {
         } else {
             (fraction | (1u64 << 52), biased - 1075)
         };
-        let mut mantissa = Integer::from(m);
+        let mut mantissa = Integer::from_u64(m);
         if negative {
             mantissa = -mantissa;
         }
@@ -47,12 +47,12 @@ impl Dyadic {
     }
 
     pub fn is_zero(&self) -> bool {
-        self.mantissa.cmp0() == std::cmp::Ordering::Equal
+        self.mantissa.is_zero()
     }
 
     pub fn mul(&self, other: &Dyadic) -> Dyadic {
         Dyadic {
-            mantissa: Integer::from(&self.mantissa * &other.mantissa),
+            mantissa: &self.mantissa * &other.mantissa,
             exponent: self.exponent + other.exponent,
         }
     }
@@ -65,8 +65,8 @@ impl Dyadic {
             return self.clone();
         }
         let e = self.exponent.min(other.exponent);
-        let a = Integer::from(&self.mantissa << (self.exponent - e) as u32);
-        let b = Integer::from(&other.mantissa << (other.exponent - e) as u32);
+        let a = &self.mantissa << (self.exponent - e) as u32;
+        let b = &other.mantissa << (other.exponent - e) as u32;
         Dyadic {
             mantissa: a + b,
             exponent: e,
@@ -75,7 +75,7 @@ impl Dyadic {
 
     pub fn sub(&self, other: &Dyadic) -> Dyadic {
         self.add(&Dyadic {
-            mantissa: Integer::from(-&other.mantissa),
+            mantissa: -other.mantissa.clone(),
             exponent: other.exponent,
         })
     }
@@ -83,16 +83,16 @@ impl Dyadic {
     /// An f64 within one unit in the last place of the value (rounded towards zero, or to a
     /// neighbouring subnormal).
     pub fn to_f64(&self) -> f64 {
-        (Rational::from(&self.mantissa) << self.exponent as i32).to_f64()
+        self.mantissa.to_f64_scaled(self.exponent)
     }
 
     /// The integer `self * 2^(-base)`; `base` must not exceed the exponent of a non-zero value.
     pub fn shifted_to(&self, base: i64) -> Integer {
         if self.is_zero() {
-            return Integer::new();
+            return Integer::zero();
         }
         debug_assert!(self.exponent >= base);
-        Integer::from(&self.mantissa << (self.exponent - base) as u32)
+        &self.mantissa << (self.exponent - base) as u32
     }
 }
 
@@ -121,7 +121,7 @@ pub(crate) fn dyadic_rows<const C: usize>(rows: &[&[f64; C]]) -> Vec<[Dyadic; C]
 
 /// `a d - b c`.
 fn det2(a: &Integer, b: &Integer, c: &Integer, d: &Integer) -> Integer {
-    Integer::from(a * d) - Integer::from(b * c)
+    a * d - b * c
 }
 
 /// Determinant of a 3x3 integer matrix (expansion along the first row).
@@ -129,7 +129,7 @@ pub(crate) fn det3(m: &[[Integer; 3]; 3]) -> Integer {
     let c0 = det2(&m[1][1], &m[1][2], &m[2][1], &m[2][2]);
     let c1 = det2(&m[1][0], &m[1][2], &m[2][0], &m[2][2]);
     let c2 = det2(&m[1][0], &m[1][1], &m[2][0], &m[2][1]);
-    Integer::from(&m[0][0] * &c0) - Integer::from(&m[0][1] * &c1) + Integer::from(&m[0][2] * &c2)
+    &m[0][0] * &c0 - &m[0][1] * &c1 + &m[0][2] * &c2
 }
 
 /// Determinant of a 4x4 integer matrix (Laplace expansion on the first two rows).
@@ -137,11 +137,11 @@ pub(crate) fn det4(m: &[[Integer; 4]]) -> Integer {
     let (a, b, c, d) = (&m[0], &m[1], &m[2], &m[3]);
     let minor_ab = |j: usize, k: usize| det2(&a[j], &a[k], &b[j], &b[k]);
     let minor_cd = |j: usize, k: usize| det2(&c[j], &c[k], &d[j], &d[k]);
-    let mut det = Integer::from(&minor_ab(0, 1) * &minor_cd(2, 3));
-    det -= Integer::from(&minor_ab(0, 2) * &minor_cd(1, 3));
-    det += Integer::from(&minor_ab(0, 3) * &minor_cd(1, 2));
-    det += Integer::from(&minor_ab(1, 2) * &minor_cd(0, 3));
-    det -= Integer::from(&minor_ab(1, 3) * &minor_cd(0, 2));
-    det += Integer::from(&minor_ab(2, 3) * &minor_cd(0, 1));
+    let mut det = &minor_ab(0, 1) * &minor_cd(2, 3);
+    det -= &minor_ab(0, 2) * &minor_cd(1, 3);
+    det += &minor_ab(0, 3) * &minor_cd(1, 2);
+    det += &minor_ab(1, 2) * &minor_cd(0, 3);
+    det -= &minor_ab(1, 3) * &minor_cd(0, 2);
+    det += &minor_ab(2, 3) * &minor_cd(0, 1);
     det
 }

@@ -1,5 +1,5 @@
 //! Exact `orient4` in floating-point expansions (sums of non-overlapping f64 components),
-//! the stage between the filter and rug: no allocation, a few hundred flops. The same
+//! the stage between the filter and the big integers: no allocation, a few hundred flops. The same
 //! determinant plus an offset, against a margin, is the middle stage of
 //! `InteriorReference::orient`.
 //!
@@ -120,7 +120,7 @@ fn minor(a: &Row, b: &Row, j: usize, k: usize) -> Expansion<4> {
 }
 
 /// The exact sign of `det [a; b; c; d]`, or `None` when an entry is outside the range in
-/// which the expansion arithmetic is exact (the caller then uses rug).
+/// which the expansion arithmetic is exact (the caller then uses big integers).
 pub(super) fn orient4_expansion(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
     let mut det = Expansion::new();
     det4(a, b, c, d, &mut det)?;

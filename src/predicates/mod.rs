@@ -1,4 +1,5 @@
-//! Exact geometric predicates: the only module that decides signs, and the only one using rug.
+//! Exact geometric predicates: the only module that decides signs, and the only one using big
+//! integers (through `bigint`, rug or num-bigint by the feature `gmp`).
 //!
 //! Every predicate is evaluated in two named stages:
 //!
@@ -17,6 +18,7 @@
 //! positive factor `t_i`, to its dual point `(P_i*, 1)`), or a point at infinity `(e_k, 0)`.
 //! Unless a predicate says otherwise, entries must be finite with magnitude at most 2.
 
+mod bigint;
 mod circles;
 mod exact;
 mod expansion;
@@ -27,12 +29,10 @@ pub use circles::{
     cap_nonempty, caps_meet, circles_meet, crossing_side, direction_in_cap, vertex_in_cap, Branch,
 };
 pub use orient::{
-    dual_point, orient3_minors_vanish, orient4, orient4_exact, orient4_filter, plane_normal,
-    plane_normal_of_points, DualPoint, InteriorReference, Orient4Cache, ReferenceLine,
+    dual_point, orient3_minors_vanish, orient4, plane_normal, plane_normal_of_points, DualPoint,
+    InteriorReference, Orient4Cache,
 };
-pub use proximity::{
-    compare_proximity, compare_proximity_exact, compare_proximity_filter, proportional,
-};
+pub use proximity::{compare_proximity, proportional};
 
 use std::cell::Cell;
 
@@ -71,6 +71,7 @@ impl Sign {
     }
 
     /// The sign of a product.
+    #[cfg(feature = "cli")]
     pub fn times(self, other: Sign) -> Sign {
         match (self, other) {
             (Sign::Zero, _) | (_, Sign::Zero) => Sign::Zero,
@@ -81,7 +82,8 @@ impl Sign {
 }
 
 /// How often the exact stage of each predicate family ran on this thread.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ExactCounts {
     /// `orient4` and `Orient4Cache::orient4` fallbacks.
     pub orient4: u64,
@@ -95,11 +97,13 @@ pub struct ExactCounts {
 
 impl ExactCounts {
     /// All fallbacks together.
+    #[cfg(feature = "cli")]
     pub fn total(&self) -> u64 {
         self.orient4 + self.reference + self.proximity + self.other
     }
 
     /// The counts accumulated since `earlier` was read.
+    #[cfg(any(test, feature = "cli"))]
     pub fn since(&self, earlier: &ExactCounts) -> ExactCounts {
         ExactCounts {
             orient4: self.orient4 - earlier.orient4,

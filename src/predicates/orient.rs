@@ -11,10 +11,10 @@
 //!    strictly beyond the triangle's plane (outside), `Positive` strictly beneath it:
 //!    `det [(a,1); (b,1); (c,1); (d,1)] = -det [b - a; c - a; d - a]`.
 
+use super::bigint::Integer;
 use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
 use super::expansion::{orient4_expansion, orient4_expansion_plus};
 use super::{count_exact, decide, gamma, Counter, Row, Sign, U, UNDERFLOW_GUARD};
-use rug::Integer;
 
 // Error bound of `orient4_filter`. Each of the 24 monomials `a_i b_j c_k d_l` is rounded by one
 // product and one difference inside each 2x2 minor (2 + 2), the product of the two minors (1),
@@ -69,12 +69,12 @@ fn orient4_terms(a: &Row, b: &Row, c: &Row, d: &Row) -> (f64, f64) {
 ///
 /// Floating-point expansions decide it without allocation when every entry is zero or of
 /// magnitude in `[2^-120, 2^10]` (always, for caps' rows, unless a centre has a component below
-/// 1e-36); integer arithmetic in rug otherwise.
+/// 1e-36); big-integer arithmetic otherwise.
 pub fn orient4_exact(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
     orient4_expansion(a, b, c, d).unwrap_or_else(|| orient4_integer(a, b, c, d))
 }
 
-/// `orient4` in rug integers on the column-scaled dyadic values of the entries.
+/// `orient4` in big integers on the column-scaled dyadic values of the entries.
 pub(super) fn orient4_integer(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
     let rows = integer_columns(&dyadic_rows(&[a, b, c, d]));
     Sign::of(det4(&rows).cmp0() as i32)
@@ -326,7 +326,7 @@ impl InteriorReference {
 
     /// The exact stage of [`InteriorReference::orient`]: floating-point expansions decide it
     /// without allocation unless it is within about 2^-104 of zero relative to its terms (or an
-    /// entry is outside the expansions' range); integer arithmetic in rug otherwise.
+    /// entry is outside the expansions' range); big-integer arithmetic otherwise.
     pub fn orient_exact(&self, a: &Row, b: &Row, d: &Row) -> Sign {
         self.orient_expansion(a, b, d)
             .unwrap_or_else(|| self.orient_integer(a, b, d))
@@ -349,7 +349,7 @@ impl InteriorReference {
         orient4_expansion_plus(a, b, &self.lead, d, second, margin)
     }
 
-    /// [`InteriorReference::orient_exact`] in rug integers on the dyadic values.
+    /// [`InteriorReference::orient_exact`] in big integers on the dyadic values.
     pub(super) fn orient_integer(&self, a: &Row, b: &Row, d: &Row) -> Sign {
         let mut matrix = dyadic_rows(&[a, b, a, d]);
         matrix[2] = self.scaled.clone();
@@ -532,5 +532,5 @@ fn exact_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
         return None;
     }
     let shift = bits.saturating_sub(60);
-    Some(values.map(|v| (v >> shift).to_f64()))
+    Some(values.map(|v| (v >> shift as u32).to_f64_scaled(0)))
 }

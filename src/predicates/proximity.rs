@@ -2,7 +2,6 @@
 
 use super::exact::{dyadic_rows, integer_columns, Dyadic};
 use super::{count_exact, decide, gamma, Counter, Row, Sign, UNDERFLOW_GUARD};
-use rug::Integer;
 
 // compare_proximity_filter: each monomial u_k c_k t is rounded by the product u_k c_k (1), the
 // two additions of the dot product (2), the product with t (1) and the final difference (1):
@@ -71,9 +70,5 @@ pub fn proportional(a: &Row, b: &Row) -> bool {
     }
     count_exact(Counter::Other);
     let rows = integer_columns(&dyadic_rows(&[a, b]));
-    (0..4).all(|j| {
-        ((j + 1)..4).all(|k| {
-            Integer::from(&rows[0][j] * &rows[1][k]) == Integer::from(&rows[0][k] * &rows[1][j])
-        })
-    })
+    (0..4).all(|j| ((j + 1)..4).all(|k| &rows[0][j] * &rows[1][k] == &rows[0][k] * &rows[1][j]))
 }

@@ -1,6 +1,7 @@
 //! Adversarial tests of every predicate against an independent exact evaluation.
 //!
-//! The expected signs are computed here afresh with `rug::Rational` (each finite f64 converted
+//! The expected signs are computed here afresh with `num_rational::BigRational` whatever the
+//! exact backend (each finite f64 converted
 //! exactly): determinants by the Leibniz sum over permutations, linear dependence by Gaussian
 //! elimination, proportionality through one explicit factor, the interior reference point by
 //! rational division. The module's exact stage (Laplace expansion on dyadic integers) is not
@@ -10,11 +11,13 @@
 //! sign, and the per-thread exact counter grows by one exactly when the filter abstains.
 //! Random inputs come from fixed seeds.
 
+use super::orient::{orient4_exact, orient4_filter};
+use super::proximity::{compare_proximity_exact, compare_proximity_filter};
 use super::*;
+use num_rational::BigRational as Rational;
+use num_traits::{Signed, Zero};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rug::Rational;
-use std::cmp::Ordering;
 
 mod orient;
 mod proximity;
@@ -23,14 +26,16 @@ mod proximity;
 // Independent reference evaluation.
 
 fn rational(x: f64) -> Rational {
-    Rational::from_f64(x).expect("bug: a test input is not finite")
+    Rational::from_float(x).expect("bug: a test input is not finite")
 }
 
 fn sign_of(x: &Rational) -> Sign {
-    match x.cmp0() {
-        Ordering::Less => Sign::Negative,
-        Ordering::Equal => Sign::Zero,
-        Ordering::Greater => Sign::Positive,
+    if x.is_negative() {
+        Sign::Negative
+    } else if x.is_zero() {
+        Sign::Zero
+    } else {
+        Sign::Positive
     }
 }
 
@@ -60,9 +65,9 @@ fn permutations(n: usize) -> Vec<(Vec<usize>, bool)> {
 
 /// Determinant by the Leibniz formula: the sum over permutations of signed products.
 fn leibniz(matrix: &[Vec<Rational>]) -> Rational {
-    let mut sum = Rational::new();
+    let mut sum = Rational::zero();
     for (permutation, odd) in permutations(matrix.len()) {
-        let mut term = Rational::from(1);
+        let mut term = Rational::from_integer(1.into());
         for (i, &j) in permutation.iter().enumerate() {
             term *= &matrix[i][j];
         }
@@ -90,17 +95,16 @@ fn rank(mut rows: Vec<Vec<Rational>>) -> usize {
     let columns = rows.first().map_or(0, Vec::len);
     let mut rank = 0;
     for column in 0..columns {
-        let Some(pivot) = (rank..rows.len()).find(|&i| rows[i][column].cmp0() != Ordering::Equal)
-        else {
+        let Some(pivot) = (rank..rows.len()).find(|&i| !rows[i][column].is_zero()) else {
             continue;
         };
         rows.swap(rank, pivot);
         let (upper, lower) = rows.split_at_mut(rank + 1);
         let pivot_row = &upper[rank];
         for row in lower {
-            let factor = Rational::from(&row[column] / &pivot_row[column]);
+            let factor = &row[column] / &pivot_row[column];
             for (entry, p) in row.iter_mut().zip(pivot_row).skip(column) {
-                *entry -= Rational::from(&factor * p);
+                *entry -= &factor * p;
             }
         }
         rank += 1;
@@ -114,11 +118,11 @@ fn expected_minors_vanish(a: &Row, b: &Row, c: &Row) -> bool {
 
 /// `sign det [a; b; v; d]` with `v = sum_k h_k / h_k3` in exact rational arithmetic.
 fn expected_reference_orient(reference: &[Row; 4], a: &Row, b: &Row, d: &Row) -> Sign {
-    let mut v = vec![Rational::new(); 4];
+    let mut v = vec![Rational::zero(); 4];
     for row in reference {
         let t = rational(row[3]);
         for (j, vj) in v.iter_mut().enumerate() {
-            *vj += Rational::from(&rational(row[j]) / &t);
+            *vj += &rational(row[j]) / &t;
         }
     }
     let mut matrix = rational_rows(&[a, b, a, d]);
@@ -128,8 +132,8 @@ fn expected_reference_orient(reference: &[Row; 4], a: &Row, b: &Row, d: &Row) ->
 
 fn expected_proximity(u: &[f64; 3], a: &Row, b: &Row) -> Sign {
     let dot = |r: &Row| {
-        (0..3).fold(Rational::new(), |s, k| {
-            s + Rational::from(&rational(u[k]) * &rational(r[k]))
+        (0..3).fold(Rational::zero(), |s, k| {
+            s + &rational(u[k]) * &rational(r[k])
         })
     };
     sign_of(&(dot(a) * rational(b[3]) - dot(b) * rational(a[3])))
@@ -141,8 +145,7 @@ fn expected_proportional(a: &Row, b: &Row) -> bool {
         return false;
     };
     let lambda = rational(a[j]) / rational(b[j]);
-    lambda.cmp0() == Ordering::Greater
-        && (0..4).all(|k| rational(a[k]) == Rational::from(&lambda * &rational(b[k])))
+    lambda.is_positive() && (0..4).all(|k| rational(a[k]) == &lambda * &rational(b[k]))
 }
 
 // ------------------------------------------------------------------------------------------

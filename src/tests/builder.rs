@@ -2,9 +2,7 @@
 //! out by hand, its orientation confirmed with `orient4`, fed to `diagram::build`, and the
 //! diagram checked by `validate` and against the expected cells, vertices and areas.
 
-mod common;
-
-use common::{cap, cube, maximisers};
+use super::common::{self, cap, cube, maximisers};
 use spherical_laguerre::diagram::{build, compare, Difference, DualComplex, FacetComplex};
 use spherical_laguerre::planes::Planes;
 use spherical_laguerre::predicates::{orient4, Row, Sign};
@@ -142,7 +140,7 @@ fn triangle_gives_three_lunes() {
         );
     }
     // The lune of generator 0 is around longitude 0.
-    assert_eq!(maximisers(d.planes(), [1.0, 0.0, 0.0]), vec![0]);
+    assert_eq!(maximisers(&common::rows(&d), [1.0, 0.0, 0.0]), vec![0]);
 }
 
 #[test]
@@ -244,7 +242,7 @@ fn interior_dual_point_is_an_empty_cell() {
     assert!(d.cell(1).is_none());
     assert_eq!(d.edges()[0].cells, [0, 2]);
     // The biggest cap (row 2) owns the near hemisphere.
-    assert_eq!(maximisers(d.planes(), [0.0, 0.6, 0.8]), vec![2]);
+    assert_eq!(maximisers(&common::rows(&d), [0.0, 0.6, 0.8]), vec![2]);
 }
 
 #[test]

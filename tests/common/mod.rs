@@ -3,13 +3,11 @@
 //! edges. Each test file uses a different subset, hence the `dead_code` allowance.
 #![allow(dead_code)]
 
+use num_rational::BigRational;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use spherical_laguerre::cap::normalise;
-use spherical_laguerre::diagram::Edge;
-use spherical_laguerre::planes::Planes;
-use spherical_laguerre::predicates::{compare_proximity, Sign};
 use spherical_laguerre::{Cap, Diagram, Method, RadiusUnit};
+use std::cmp::Ordering;
 use std::f64::consts::PI;
 
 const RAD: RadiusUnit = RadiusUnit::Radians;
@@ -338,17 +336,49 @@ pub fn build(name: &str, caps: &[Cap], method: Method) -> Diagram {
     diagram
 }
 
+/// `v / |v|` in f64; `None` for the zero vector.
+pub fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
+    let norm = dot(v, v).sqrt();
+    (norm > 0.0 && norm.is_finite()).then(|| v.map(|x| x / norm))
+}
+
+/// The planes `(c_i, cos r_i)` a diagram was built from, by row.
+pub fn rows(diagram: &Diagram) -> Vec<[f64; 4]> {
+    (0..diagram.len() as u32)
+        .map(|i| diagram.cap_plane(i).expect("row in range"))
+        .collect()
+}
+
+/// The order of the Laguerre proximities `L_a(u)` and `L_b(u)` (`Greater`: `u` is nearer to
+/// `a`), exactly: the sign of `(u . c_a) t_b - (u . c_b) t_a`, in f64 when it is far from zero
+/// (a bound a thousand times the rounding error), otherwise in rational arithmetic. Written
+/// here independently of the library's predicates.
+pub fn compare_proximity(u: &[f64; 3], a: &[f64; 4], b: &[f64; 4]) -> Ordering {
+    let ua = u[0] * a[0] + u[1] * a[1] + u[2] * a[2];
+    let ub = u[0] * b[0] + u[1] * b[1] + u[2] * b[2];
+    let value = ua * b[3] - ub * a[3];
+    let magnitude: f64 = (0..3)
+        .map(|k| (u[k] * a[k] * b[3]).abs() + (u[k] * b[k] * a[3]).abs())
+        .sum();
+    if value.abs() > 1e-12 * magnitude + 1e-290 {
+        return value.partial_cmp(&0.0).expect("finite");
+    }
+    let q = |x: f64| BigRational::from_float(x).expect("finite");
+    let dot = |r: &[f64; 4]| (0..3).fold(q(0.0), |s, k| s + q(u[k]) * q(r[k]));
+    (dot(a) * q(b[3])).cmp(&(dot(b) * q(a[3])))
+}
+
 /// The brute-force oracle: every generator maximising `u . P_i*` (exactly, ties kept).
-pub fn maximisers(planes: &Planes, u: [f64; 3]) -> Vec<u32> {
+pub fn maximisers(rows: &[[f64; 4]], u: [f64; 3]) -> Vec<u32> {
     let mut best = vec![0u32];
-    for i in 1..planes.len() as u32 {
-        match compare_proximity(&u, planes.row(i), planes.row(best[0])) {
-            Sign::Positive => {
+    for i in 1..rows.len() as u32 {
+        match compare_proximity(&u, &rows[i as usize], &rows[best[0] as usize]) {
+            Ordering::Greater => {
                 best.clear();
                 best.push(i);
             }
-            Sign::Zero => best.push(i),
-            Sign::Negative => {}
+            Ordering::Equal => best.push(i),
+            Ordering::Less => {}
         }
     }
     best
@@ -440,10 +470,7 @@ fn side(normals: &[[f64; 3]], u: [f64; 3]) -> Side {
 
 /// The unit normal of the bisector of cells `i` and `j` pointing into `i`.
 pub fn inward_normal(diagram: &Diagram, i: u32, j: u32) -> [f64; 3] {
-    diagram.edge_normal(&Edge {
-        cells: [i, j],
-        vertices: None,
-    })
+    diagram.bisector_normal(i, j).expect("cells in range")
 }
 
 /// Directions `offset` rad inside each cell around each vertex (every `stride`-th vertex):
@@ -523,7 +550,7 @@ pub fn check_brute_force(
     directions: usize,
     stride: usize,
 ) -> usize {
-    let planes = diagram.planes();
+    let planes = &rows(diagram);
     let hemispheres = CellHemispheres::new(diagram);
     let mut rng = rng(seed);
     let mut checked = 0;
