@@ -3,9 +3,9 @@
 //! Two caps are in one component when a chain of pairwise meeting closed caps joins them
 //! (tangent caps meet). Joined are:
 //! 1. Laguerre Delaunay neighbours whose caps meet (the paper's rule);
-//! 2. every cap and the owner of its centre, when they meet (`papers/queries.md`, section 4: this reaches
-//!    caps with an empty cell and caps whose cell lies away from the cap, which rule 1 misses;
-//!    the owner's cap always contains the centre of a non-empty cap);
+//! 2. every cap and the owner of its centre, when they meet (`papers/queries.md`, section 4:
+//!    this reaches caps with an empty cell and caps whose cell lies away from the cap, which
+//!    rule 1 misses; the owner's cap always contains the centre of a non-empty cap);
 //! 3. every duplicate row and the row it repeats.
 //!
 //! Why this is complete: let caps `a` and `b` meet at `x`. Along the great-circle path from
@@ -71,6 +71,21 @@ impl DisjointSets {
 
 /// The connected components of the union of the closed caps of `diagram`. O(n log n)
 /// expected (one point location per cap, one exact meet test per Delaunay edge).
+///
+/// ```
+/// use spherical_laguerre::{components, diagram, Cap, Method, RadiusUnit};
+///
+/// let deg = RadiusUnit::Degrees;
+/// let caps = [
+///     Cap::from_lon_lat(0.0, 0.0, 10.0, deg)?,
+///     Cap::from_lon_lat(90.0, 0.0, 5.0, deg)?,
+///     Cap::from_lon_lat(15.0, 0.0, 10.0, deg)?, // meets cap 0
+/// ];
+/// let parts = components(&diagram(&caps, Method::Clip)?);
+/// assert_eq!(parts.count, 2);
+/// assert_eq!(parts.component, [0, 1, 0]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn components(diagram: &Diagram) -> Components {
     components_with(diagram, &Locator::new(diagram))
 }

@@ -1,6 +1,34 @@
-//! The Hilbert curve on a square grid: the spatial order behind the insertion order of the
-//! construction algorithms and the bucket layout of point location. Speed only; nothing here
-//! decides a result.
+//! The Hilbert curve on a square grid, and the cube map that puts the sphere on six such
+//! grids: the spatial order behind the insertion order of the construction algorithms and the
+//! bucket layout of point location. Speed only; nothing here decides a result.
+
+/// The face of the cube map holding the non-zero direction `v`, and its coordinates on that
+/// face, in `[-1, 1]^2`. The face is `2 k` (`v_k > 0`) or `2 k + 1` (`v_k < 0`) for the axis
+/// `k` of the largest `|v_k|` (the first on ties); the coordinates are the two other entries,
+/// in increasing axis order, divided by `|v_k|`. [`cube_point`] is its inverse up to scale.
+#[inline]
+pub(crate) fn cube_face(v: &[f64; 3]) -> (usize, f64, f64) {
+    let a = [v[0].abs(), v[1].abs(), v[2].abs()];
+    let (axis, x, y, m) = if a[0] >= a[1] && a[0] >= a[2] {
+        (0, v[1], v[2], a[0])
+    } else if a[1] >= a[2] {
+        (1, v[0], v[2], a[1])
+    } else {
+        (2, v[0], v[1], a[2])
+    };
+    (axis * 2 + usize::from(v[axis] < 0.0), x / m, y / m)
+}
+
+/// The point of face `face` of the cube `[-1, 1]^3` at coordinates `(x, y)` on it (the
+/// convention of [`cube_face`]).
+pub(crate) fn cube_point(face: usize, x: f64, y: f64) -> [f64; 3] {
+    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    match face / 2 {
+        0 => [sign, x, y],
+        1 => [x, sign, y],
+        _ => [x, y, sign],
+    }
+}
 
 /// Position of cell `(x, y)` along the Hilbert curve over a `2^bits x 2^bits` grid.
 ///

@@ -3,8 +3,8 @@
 //! A [`Locator`] answers "which generator owns direction `u`" exactly. It starts from the
 //! owner of the centre of a bucket of a cube-map grid over the sphere (one to two buckets per
 //! non-empty cell, each owner found during preprocessing by a walk from the previous bucket's
-//! owner along a Hilbert curve), then walks greedily on the Laguerre Delaunay graph: from cell `i` it moves to the first
-//! neighbour `j` with `L_j(u) > L_i(u)` (exact, `compare_proximity`). The proximity
+//! owner along a Hilbert curve), then walks greedily on the Laguerre Delaunay graph: from cell
+//! `i` it moves to the first neighbour `j` with `L_j(u) > L_i(u)` (exact, `compare_proximity`). The proximity
 //! `L_i(u) = u . P_i*` is a linear function of the dual point and the Delaunay graph is the
 //! edge graph of conv(G*), so a cell no neighbour beats is a global maximum
 //! (`papers/queries.md`, section 1).
@@ -19,9 +19,7 @@
 //! exact direction). A zero or non-finite query has no direction: `locate` then returns the
 //! first non-empty cell and `in_union` returns `false`.
 //!
-//! Speed (`cargo bench --bench locate`, group `locate`, one core, uniform queries, equal caps
-//! of radius 0.05): about 3.0e6 queries/s at n = 1e6 and 9.4e6 at n = 1e4 through
-//! [`Locator::locate_many`]; a query takes about 1.5 walk steps and 8 neighbour tests.
+//! Speed is measured by `cargo bench --bench locate`; the README quotes the figures.
 
 use crate::cap::normalise;
 use crate::diagram::Diagram;
@@ -60,25 +58,10 @@ struct Entry {
     link: u32,
 }
 
-/// The cube face, and coordinates in `[-1, 1]^2` on it, of a non-zero direction.
-#[inline]
-fn cube_coordinates(v: &[f64; 3]) -> (usize, f64, f64) {
-    let a = [v[0].abs(), v[1].abs(), v[2].abs()];
-    let (axis, x, y, m) = if a[0] >= a[1] && a[0] >= a[2] {
-        (0, v[1], v[2], a[0])
-    } else if a[1] >= a[2] {
-        (1, v[2], v[0], a[1])
-    } else {
-        (2, v[0], v[1], a[2])
-    };
-    let face = axis * 2 + usize::from(v[axis] < 0.0);
-    (face, x / m, y / m)
-}
-
 /// The grid cell `(face, column, row)` of a non-zero direction.
 #[inline]
 fn grid_cell(v: &[f64; 3], side: u32) -> (usize, u32, u32) {
-    let (face, x, y) = cube_coordinates(v);
+    let (face, x, y) = hilbert::cube_face(v);
     let s = side as f64;
     let index = |c: f64| ((c + 1.0) * 0.5 * s).clamp(0.0, s - 1.0) as u32;
     (face, index(x), index(y))
@@ -88,13 +71,7 @@ fn grid_cell(v: &[f64; 3], side: u32) -> (usize, u32, u32) {
 fn bucket_centre(face: usize, column: u32, row: u32, side: u32) -> [f64; 3] {
     let coordinate = |k: u32| (k as f64 + 0.5) / side as f64 * 2.0 - 1.0;
     let (x, y) = (coordinate(column), coordinate(row));
-    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
-    let v = match face / 2 {
-        0 => [sign, x, y],
-        1 => [y, sign, x],
-        _ => [x, y, sign],
-    };
-    normalise(v).expect("bug: bucket centre is zero")
+    normalise(hilbert::cube_point(face, x, y)).expect("bug: bucket centre is zero")
 }
 
 impl Locator {
@@ -283,11 +260,11 @@ impl Locator {
         self.bucket_owner[slot as usize]
     }
 
-    /// The generator owning direction `u` (any non-zero length), exactly, with the tie rule
-    /// of the module documentation.
+    /// The generator owning direction `u` (any non-zero length; an `[f64; 3]` or a nalgebra
+    /// `Vector3<f64>`), exactly, with the tie rule of the module documentation.
     #[inline]
-    pub fn locate(&self, u: [f64; 3]) -> u32 {
-        match query_point(u) {
+    pub fn locate(&self, u: impl Into<[f64; 3]>) -> u32 {
+        match query_point(u.into()) {
             Some(u) => self.answer(&u, self.walk_to_maximum(&u, self.start_for(&u))),
             None => self.first_cell,
         }
@@ -343,9 +320,10 @@ impl Locator {
 
     /// Whether direction `u` lies in the union of the closed caps, exactly: iff it lies in the
     /// cap of the generator owning it (the owner has the largest proximity, and `u` is in cap
-    /// `i` iff `L_i(u) >= 1`). The query point is `u` normalised in f64.
-    pub fn in_union(&self, u: [f64; 3]) -> bool {
-        match query_point(u) {
+    /// `i` iff `L_i(u) >= 1`). The query point is `u` normalised in f64 (an `[f64; 3]` or a
+    /// nalgebra `Vector3<f64>`).
+    pub fn in_union(&self, u: impl Into<[f64; 3]>) -> bool {
+        match query_point(u.into()) {
             Some(q) => {
                 let owner = self.walk(&q, self.start_for(&q));
                 direction_in_cap(&q, &self.rows[self.generator_of(owner) as usize])

@@ -196,15 +196,7 @@ fn biased_rounds(len: usize, seed: u64) -> Vec<u32> {
 /// Position of a direction along a Hilbert curve on one face of the cube map (31 bits: 3 for
 /// the face, 2 x 14 for the curve).
 fn cube_hilbert_key(v: [f64; 3]) -> u32 {
-    let a = v.map(f64::abs);
-    let (axis, u, w) = if a[0] >= a[1] && a[0] >= a[2] {
-        (0, v[1] / a[0], v[2] / a[0])
-    } else if a[1] >= a[2] {
-        (1, v[0] / a[1], v[2] / a[1])
-    } else {
-        (2, v[0] / a[2], v[1] / a[2])
-    };
-    let face = axis * 2 + usize::from(v[axis] < 0.0);
+    let (face, u, w) = hilbert::cube_face(&v);
     const BITS: u32 = 14;
     const SIDE: f64 = (1u32 << BITS) as f64;
     let grid = |x: f64| (((x + 1.0) * 0.5 * SIDE) as u32).min((1 << BITS) - 1);

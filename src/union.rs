@@ -542,6 +542,23 @@ pub fn cap_contributions(diagram: &Diagram) -> Vec<f64> {
 }
 
 /// The boundary of the union of the closed caps, as closed loops of circle arcs, and its area.
+///
+/// ```
+/// use spherical_laguerre::{diagram, union_boundary, Arc, Cap, Method, RadiusUnit};
+///
+/// // Two overlapping caps of 15 degrees on the equator: one loop of two arcs.
+/// let caps = [
+///     Cap::from_lon_lat(0.0, 0.0, 15.0, RadiusUnit::Degrees)?,
+///     Cap::from_lon_lat(20.0, 0.0, 15.0, RadiusUnit::Degrees)?,
+/// ];
+/// let union = union_boundary(&diagram(&caps, Method::Hull)?);
+/// assert_eq!(union.loops.len(), 1);
+/// assert_eq!(union.loops[0].len(), 2);
+/// assert!(matches!(union.loops[0][0], Arc::Part { .. }));
+/// let one_cap = 2.0 * std::f64::consts::PI * (1.0 - 15f64.to_radians().cos());
+/// assert!(union.area > one_cap && union.area < 2.0 * one_cap);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn union_boundary(diagram: &Diagram) -> UnionBoundary {
     let mut area = 0.0;
     let mut arcs: Vec<CellArc> = Vec::new();

@@ -11,6 +11,7 @@
 use super::{construct, print, Failure};
 use spherical_laguerre::io::CapTable;
 use spherical_laguerre::predicates::{orient3_minors_vanish, orient4, Row, Sign};
+use spherical_laguerre::vector::dual_point;
 use spherical_laguerre::{Diagram, Method};
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -44,10 +45,6 @@ fn vector(v: [f64; 3]) -> String {
         }
     };
     format!("({}, {}, {})", part(v[0]), part(v[1]), part(v[2]))
-}
-
-fn dual_point(h: &Row) -> [f64; 3] {
-    [h[0] / h[3], h[1] / h[3], h[2] / h[3]]
 }
 
 fn list(prefix: &str, items: &[u32], suffix: &str) -> String {

@@ -11,6 +11,7 @@
 
 use crate::diagram::DualComplex;
 use crate::predicates::{compare_proximity, orient4, InteriorReference, Row, Sign};
+use crate::vector::{axis, axis_at_infinity};
 
 /// The slab of collinear dual points: the two planes extreme along the line.
 pub(super) fn segment(rows: &[Row], order: &[u32]) -> DualComplex {
@@ -18,27 +19,20 @@ pub(super) fn segment(rows: &[Row], order: &[u32]) -> DualComplex {
     let (a, b) = (order[0], order[1]);
     // A coordinate axis along which the two first dual points differ; the line is not
     // orthogonal to it, so the extremes along the line are the extremes of that coordinate.
-    let axis = (0..3)
-        .map(unit)
+    let direction = (0..3)
+        .map(axis)
         .find(|u| compare_proximity(u, row(a), row(b)) != Sign::Zero)
         .expect("bug: two distinct dual points with equal coordinates");
     let (mut low, mut high) = (a, a);
     for &p in order {
-        if compare_proximity(&axis, row(p), row(high)) == Sign::Positive {
+        if compare_proximity(&direction, row(p), row(high)) == Sign::Positive {
             high = p;
         }
-        if compare_proximity(&axis, row(p), row(low)) == Sign::Negative {
+        if compare_proximity(&direction, row(p), row(low)) == Sign::Negative {
             low = p;
         }
     }
     DualComplex::Segment { ends: [low, high] }
-}
-
-/// The unit vector along coordinate `k`.
-fn unit(k: usize) -> [f64; 3] {
-    let mut u = [0.0; 3];
-    u[k] = 1.0;
-    u
 }
 
 /// The polygon of coplanar dual points, starting from the triangle `triangle` (not collinear).
@@ -46,7 +40,7 @@ pub(super) fn polygon(rows: &[Row], order: &[u32], triangle: [u32; 3]) -> DualCo
     let row = |i: u32| &rows[i as usize];
     let [mut a, mut b, c] = triangle;
     let (axis, infinity) = (0..3)
-        .map(|k| (k, point_at_infinity(k)))
+        .map(|k| (k, axis_at_infinity(k)))
         .find(|(_, infinity)| orient4(row(a), row(b), row(c), infinity) != Sign::Zero)
         .expect("bug: a triangle of dual points parallel to every axis");
     if orient4(row(a), row(b), row(c), &infinity) == Sign::Positive {
@@ -62,13 +56,6 @@ pub(super) fn polygon(rows: &[Row], order: &[u32], triangle: [u32; 3]) -> DualCo
         corners: ring.corners(),
         axis,
     }
-}
-
-/// `(e_k, 0)`.
-fn point_at_infinity(k: usize) -> Row {
-    let mut row = [0.0; 4];
-    row[k] = 1.0;
-    row
 }
 
 /// The dual polygon as a doubly linked ring of corners (plane ids), counter-clockwise seen

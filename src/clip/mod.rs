@@ -30,7 +30,7 @@ mod tests;
 use crate::diagram::DualComplex;
 use crate::planes::{Planes, SpatialOrder};
 use crate::predicates::{orient3_minors_vanish, orient4, InteriorReference, Row, Sign};
-use crate::vector::{cross, dot, sub};
+use crate::vector::{cross, dot, dual_point, sub};
 use clipping::{Clip, Scratch};
 use polytope::Polytope;
 
@@ -154,11 +154,6 @@ fn farthest_from_plane(rows: &[Row], p: [f64; 3], normal: [f64; 3]) -> u32 {
         }
     }
     best
-}
-
-/// The dual point `c / t` of a plane, rounded.
-fn dual_point(r: &Row) -> [f64; 3] {
-    [r[0] / r[3], r[1] / r[3], r[2] / r[3]]
 }
 
 /// The tetrahedron of planes `[a, b, c, d]` clipped by every other plane of `order`.

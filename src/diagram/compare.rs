@@ -144,6 +144,20 @@ impl Kind {
 /// generators, the same non-empty cells with the same cyclic neighbour order, the same
 /// Delaunay edges, the same multiset of vertex cell sets and the same duplicates. The first
 /// few differences of each kind are listed, the rest counted.
+///
+/// ```
+/// use spherical_laguerre::{compare, diagram, Cap, Method, RadiusUnit};
+///
+/// let cap = |k: u32| {
+///     let (lon, lat) = (30.0 * f64::from(k), 10.0 * f64::from(k % 3));
+///     Cap::from_lon_lat(lon, lat, 8.0, RadiusUnit::Degrees)
+/// };
+/// let caps = (0..12).map(cap).collect::<Result<Vec<_>, _>>()?;
+/// let clip = diagram(&caps, Method::Clip)?;
+/// let hull = diagram(&caps, Method::Hull)?;
+/// assert!(compare(&clip, &hull).is_empty());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn compare(a: &Diagram, b: &Diagram) -> Vec<Difference> {
     if a.len() != b.len() {
         return vec![Difference::Len {

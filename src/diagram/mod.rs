@@ -91,6 +91,15 @@ pub enum Region<'a> {
 }
 
 /// The spherical Laguerre Voronoi diagram of a set of caps, with its Laguerre Delaunay edges.
+///
+/// Built by [`crate::diagram()`]. Ids: cells (generators) are numbered by the input row,
+/// `0..len()`, duplicates and caps with empty cells included; vertices by their position in
+/// [`Diagram::vertices`]; edges by their position in [`Diagram::edges`]. Every method taking an
+/// id accepts any `u32`: an id out of range reads as an empty cell (or `None`).
+///
+/// The combinatorics (which cells are empty, neighbours, vertices as sets of cells, Delaunay
+/// edges, duplicates) is exact for the f64 input; vertex coordinates, edge normals and areas
+/// are rounded.
 #[derive(Clone, Debug)]
 pub struct Diagram {
     method: Method,
@@ -115,10 +124,6 @@ pub struct Diagram {
     edges: Vec<Edge>,
 }
 
-/// Ids: cells (generators) are numbered by the input row, `0..len()`, duplicates and caps
-/// with empty cells included; vertices by their position in [`Diagram::vertices`]; edges by
-/// their position in [`Diagram::edges`]. Every method taking an id accepts any `u32`: an id out
-/// of range reads as an empty cell.
 impl Diagram {
     /// The algorithm that built the diagram.
     pub fn method(&self) -> Method {

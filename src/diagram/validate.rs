@@ -171,9 +171,10 @@ struct HalfEdge {
 }
 
 impl Diagram {
-    /// Check the invariants of `papers/diagram.md` (section 3) and of the [`Diagram`] documentation; returns
-    /// the violations found (at most a few of each kind, then a count), or `Ok` when there are
-    /// none. O(n log n).
+    /// Check the invariants of `papers/diagram.md` (section 3) and of the [`Diagram`]
+    /// documentation; returns the violations found (at most a few of each kind, then a count),
+    /// or `Ok` when there are none. O(n log n). A diagram built by [`crate::diagram()`] always
+    /// passes; this is the check the tests run on every diagram.
     pub fn validate(&self) -> Result<(), Vec<Violation>> {
         let mut report = Report::default();
         self.check_storage(&mut report);

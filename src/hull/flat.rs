@@ -3,25 +3,12 @@
 
 use crate::planes::Planes;
 use crate::predicates::{compare_proximity, orient4, Row, Sign};
+use crate::vector::{axis, axis_at_infinity};
 use std::cmp::Ordering;
-
-/// The unit vector `e_k`.
-fn axis_vector(k: usize) -> [f64; 3] {
-    let mut e = [0.0; 3];
-    e[k] = 1.0;
-    e
-}
-
-/// The point at infinity `(e_k, 0)` as a row.
-fn axis_row(k: usize) -> Row {
-    let mut e = [0.0; 4];
-    e[k] = 1.0;
-    e
-}
 
 /// `Ordering` of the `k`-th coordinates of the dual points of `a` and `b` (exact).
 fn compare_coordinate(k: usize, a: &Row, b: &Row) -> Ordering {
-    match compare_proximity(&axis_vector(k), a, b) {
+    match compare_proximity(&axis(k), a, b) {
         Sign::Negative => Ordering::Less,
         Sign::Zero => Ordering::Equal,
         Sign::Positive => Ordering::Greater,
@@ -55,9 +42,9 @@ pub(super) fn segment_ends(planes: &Planes, points: &[u32]) -> [u32; 2] {
 pub(super) fn polygon(planes: &Planes, points: &[u32], triangle: [u32; 3]) -> (Vec<u32>, usize) {
     let [a, b, c] = triangle.map(|i| planes.row(i));
     let axis = (0..3)
-        .find(|&k| orient4(a, b, c, &axis_row(k)) != Sign::Zero)
+        .find(|&k| orient4(a, b, c, &axis_at_infinity(k)) != Sign::Zero)
         .expect("bug: a non-collinear triangle is parallel to every axis");
-    let at_infinity = axis_row(axis);
+    let at_infinity = axis_at_infinity(axis);
     let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut sorted = points.to_vec();
     sorted.sort_unstable_by(|&i, &j| {

@@ -101,9 +101,8 @@ struct Triangulation {
     starting_at: Vec<u32>,
     /// Scratch lists reused across insertions.
     visible: Vec<u32>,
-    /// Horizon edges `a -> b` of the visible region: `(a, b, kept triangle across, index of
-    /// the edge in it, whether the new point is in the kept triangle's plane)`.
-    horizon: Vec<(u32, u32, u32, usize, bool)>,
+    /// The horizon edges of the visible region.
+    horizon: Vec<HorizonEdge>,
     /// The new triangles of the latest insertion that changed the hull (all live until the
     /// next one), where the next walk looks first.
     created: Vec<u32>,
@@ -122,8 +121,32 @@ pub(super) fn hull(
     hull_with_walk_limit(rows, generators, insertion, simplex, None)
 }
 
-/// [`hull`] with the walk's step cap set to `walk_limit` steps (default: `64 + 4 sqrt(t)` for
-/// `t` triangle slots) before the exact full scan takes over. The result does not depend on it.
+/// An edge `from -> to` of the horizon of the region visible from a new point: the boundary
+/// between a visible triangle and the kept triangle across it.
+#[derive(Clone, Copy, Debug)]
+struct HorizonEdge {
+    from: u32,
+    to: u32,
+    /// The kept (not visible) triangle across the edge.
+    kept: u32,
+    /// The index of the edge in the kept triangle.
+    back: usize,
+    /// Whether the new point lies in the kept triangle's plane.
+    on_plane: bool,
+}
+
+/// The default step cap of the visibility walk for `slots` triangle slots:
+/// `WALK_STEPS_BASE + WALK_STEPS_PER_ROOT * sqrt(slots)`. A walk across a hull of `t` triangles
+/// takes about `sqrt(t)` steps, so the cap lets every ordinary walk finish and stops only the
+/// rare one that cycles, which the full scan then replaces.
+fn default_walk_limit(slots: usize) -> usize {
+    const WALK_STEPS_BASE: usize = 64;
+    const WALK_STEPS_PER_ROOT: usize = 4;
+    WALK_STEPS_BASE + WALK_STEPS_PER_ROOT * (slots as f64).sqrt() as usize
+}
+
+/// [`hull`] with the walk's step cap set to `walk_limit` steps (default: [`default_walk_limit`])
+/// before the exact full scan takes over. The result does not depend on it.
 pub(super) fn hull_with_walk_limit(
     rows: Vec<Row>,
     generators: Vec<u32>,
@@ -279,8 +302,13 @@ impl Triangulation {
                 // The new triangle on this edge needs the rows of its ends.
                 prefetch(self.row(corners[k]));
                 let back = self.triangles[t as usize].twin(k);
-                self.horizon
-                    .push((corners[k], corners[(k + 1) % 3], u, back, mark == ON_PLANE));
+                self.horizon.push(HorizonEdge {
+                    from: corners[k],
+                    to: corners[(k + 1) % 3],
+                    kept: u,
+                    back,
+                    on_plane: mark == ON_PLANE,
+                });
             }
         }
 
@@ -295,7 +323,13 @@ impl Triangulation {
         // the edge indices in the neighbours (`twins`) are known from the start.
         self.created.clear();
         for h in 0..self.horizon.len() {
-            let (a, b, kept, back, on_plane) = self.horizon[h];
+            let HorizonEdge {
+                from: a,
+                to: b,
+                kept,
+                back,
+                on_plane,
+            } = self.horizon[h];
             let t = self.allocate([a, b, p]);
             let triangle = &mut self.triangles[t as usize];
             triangle.neighbors[0] = kept;
@@ -312,7 +346,7 @@ impl Triangulation {
         // filter alone proves most of them not.
         for h in 0..self.created.len() {
             let t = self.created[h];
-            let after = self.starting_at[self.horizon[h].1 as usize];
+            let after = self.starting_at[self.horizon[h].to as usize];
             debug_assert_ne!(after, UNSET, "bug: horizon is not a cycle");
             let c = self.triangles[after as usize].corners[1];
             let flat = u8::from(
@@ -328,8 +362,8 @@ impl Triangulation {
             triangle.neighbors[2] = t;
             triangle.flat |= flat << 2;
         }
-        for &(a, ..) in &self.horizon {
-            self.starting_at[a as usize] = UNSET;
+        for edge in &self.horizon {
+            self.starting_at[edge.from as usize] = UNSET;
         }
         self.last = *self.created.last().expect("bug: empty horizon");
     }
@@ -350,7 +384,7 @@ impl Triangulation {
     fn find_visible(&mut self, p: u32) -> Option<u32> {
         let cap = self
             .walk_limit
-            .unwrap_or_else(|| 64 + 4 * (self.triangles.len() as f64).sqrt() as usize);
+            .unwrap_or_else(|| default_walk_limit(self.triangles.len()));
         // The previous insertion's new triangles are in cache and around the previous point,
         // which the insertion order puts near `p`: one that the filter alone proves to see `p`
         // spares the walk.

@@ -1,4 +1,4 @@
-//! JSON output of a diagram, streamed (a million caps serialise in seconds).
+//! JSON output of a diagram, streamed through a buffer.
 //!
 //! The diagram format (issue 2, item 6), indices being 0-based data rows:
 //!

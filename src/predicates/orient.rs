@@ -184,7 +184,7 @@ fn round_up_f32(x: f64) -> f32 {
 
 /// Cofactors `k_j` with `det [a; b; c; y] = sum_j y_j k_j`, and the matching sums of absolute
 /// values of their monomials. Always inlined: as a call it returns its eight values through
-/// memory, and the hull's insertion loop measured about 0.07 s slower at 10^6 caps.
+/// memory, which slows down the hull's insertion loop.
 #[inline(always)]
 fn cofactors(a: &Row, b: &Row, c: &Row) -> ([f64; 4], [f64; 4]) {
     // 2x2 minors of rows a, b on column pairs (j, k), and their absolute sums.
@@ -454,13 +454,17 @@ impl ReferenceLine<'_> {
 /// The outward unit normal of the plane through the dual points of the rows `a, b, c`
 /// (oriented so that `a, b, c` run counter-clockwise seen from the side it points to): the
 /// direction of the Voronoi vertex where the cells of `a, b, c` meet. Not a predicate but a
-/// rounded construction, accurate to about 2^-36 relative: `(P_b - P_a) x (P_c - P_a)` in f64
-/// when its error bound allows that, else (dual points very close together, as for caps in a
-/// tiny region) the exact cofactors, rounded. `None` when the three dual points are collinear.
+/// rounded construction, accurate to about [`NORMAL_ACCURACY`] relative:
+/// `(P_b - P_a) x (P_c - P_a)` in f64 when its error bound allows that, else (dual points very
+/// close together, as for caps in a tiny region) the exact cofactors, rounded. `None` when the three dual points are collinear.
 pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
     let points = [a, b, c].map(dual_point);
     plane_normal_of_points([&points[0], &points[1], &points[2]], || [*a, *b, *c])
 }
+
+/// The relative accuracy [`plane_normal`] guarantees for its floating-point path, `2^-36`:
+/// when the error bound of the rounded cross product is larger, the exact path is taken.
+const NORMAL_ACCURACY: f64 = f64::from_bits((1023 - 36) << 52);
 
 /// A dual point `P = h / t` (each coordinate one correctly rounded division) and, last, its
 /// largest absolute coordinate: what [`plane_normal_of_points`] reads.
@@ -468,7 +472,7 @@ pub type DualPoint = [f64; 4];
 
 /// The [`DualPoint`] of row `h`.
 pub fn dual_point(h: &Row) -> DualPoint {
-    let p = [h[0] / h[3], h[1] / h[3], h[2] / h[3]];
+    let p = crate::vector::dual_point(h);
     [p[0], p[1], p[2], p[0].abs().max(p[1].abs()).max(p[2].abs())]
 }
 
@@ -495,14 +499,13 @@ pub fn plane_normal_of_points(
     let delta = 3.0 * U * m;
     let error = 2.0 * (2.0 * delta * (big1 + big2) + 2.0 * delta * delta + 6.0 * U * big1 * big2);
     let size = largest(&normal);
-    let normal =
-        if size.is_finite() && size > UNDERFLOW_GUARD && error <= size * 1.4551915228366852e-11 {
-            normal
-        } else {
-            count_exact(Counter::Other);
-            let [a, b, c] = rows();
-            exact_normal(&a, &b, &c)?
-        };
+    let normal = if size.is_finite() && size > UNDERFLOW_GUARD && error <= size * NORMAL_ACCURACY {
+        normal
+    } else {
+        count_exact(Counter::Other);
+        let [a, b, c] = rows();
+        exact_normal(&a, &b, &c)?
+    };
     let scale = 1.0 / normal.iter().map(|x| x * x).sum::<f64>().sqrt();
     Some(normal.map(|x| x * scale))
 }
