@@ -18,8 +18,9 @@
 //! - queries through a finished diagram: point location ([`Diagram::locator`]), the union of
 //!   the caps ([`union_boundary`], [`cap_contributions`]) and its connected components
 //!   ([`components()`]);
-//! - checks: [`Diagram::validate`] (the invariants) and [`compare`] (two diagrams,
-//!   combinatorially).
+//! - checks: [`Diagram::validate`] (the invariants), [`compare`] (two diagrams,
+//!   combinatorially) and [`Diagram::certify`] (an exact proof that a diagram, this crate's or
+//!   another program's as a [`diagram::ClaimedDiagram`], is the diagram of the caps).
 //!
 //! # Example
 //!

@@ -15,10 +15,14 @@
 //! - cell areas (steradians) sum to 4 pi.
 
 mod builder;
+mod certify;
 mod compare;
 mod validate;
 
 pub(crate) use builder::{build, DualComplex, FacetComplex};
+pub use certify::{
+    Certificate, CertifiedCounts, ClaimedDiagram, Flaw, FlawKind, DEFAULT_TOLERANCE,
+};
 pub use compare::{compare, Difference};
 pub use validate::Violation;
 
@@ -50,7 +54,6 @@ impl Method {
 
 /// An edge of the diagram: an arc of the bisector great circle of two cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
 pub struct Edge {
     /// The two cells, `cells[0] < cells[1]`.
     pub cells: [u32; 2],
