@@ -2,6 +2,7 @@
 //! radius, validated once at the boundary.
 
 use crate::predicates::{cap_extent, Row, Sign};
+use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
 
 /// Mean Earth radius (IUGG), the default sphere radius for radii in kilometres.
@@ -26,28 +27,49 @@ pub struct Cap {
 
 /// The unit of an input radius.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum RadiusUnit {
+    /// Degrees of arc.
     Degrees,
+    /// Radians of arc.
     Radians,
     /// Kilometres on a sphere of the given radius (km).
     Kilometres {
+        /// The radius of the sphere, in kilometres (for the Earth: [`EARTH_RADIUS_KM`]).
         sphere_radius_km: f64,
     },
 }
 
 /// Why a cap could not be built. Messages name the offending value.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum CapError {
+    /// An input value is NaN or infinite.
     #[error("{what} is not a finite number ({value})")]
-    NotFinite { what: &'static str, value: f64 },
+    NotFinite {
+        /// Which value: `x`, `y`, `z`, `longitude`, `latitude` or `radius`.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// The centre vector is zero, so it has no direction.
     #[error("the centre vector is zero")]
     ZeroCentre,
+    /// The latitude (degrees) is outside `[-90, 90]`.
     #[error("latitude {0} is outside [-90, 90] degrees")]
     LatitudeOutOfRange(f64),
+    /// The radius is negative.
     #[error("radius {0} is negative")]
     NegativeRadius(f64),
+    /// The radius is a quarter circle or more (the cap would not lie in an open hemisphere).
     #[error("radius {value} {unit} is not below a quarter circle (90 degrees, pi/2 rad)")]
-    RadiusTooLarge { value: f64, unit: &'static str },
+    RadiusTooLarge {
+        /// The radius, in the input unit.
+        value: f64,
+        /// The input unit: `deg`, `rad` or `km`.
+        unit: &'static str,
+    },
+    /// The sphere radius of [`RadiusUnit::Kilometres`] is not finite and positive.
     #[error("sphere radius {0} km must be finite and positive")]
     BadSphereRadius(f64),
 }
@@ -63,8 +85,35 @@ impl RadiusUnit {
 }
 
 impl Cap {
-    /// A cap from a centre vector (any non-zero length) and a radius in `unit`.
-    pub fn from_vector(centre: [f64; 3], radius: f64, unit: RadiusUnit) -> Result<Cap, CapError> {
+    /// A cap from a centre vector (any non-zero length: it is normalised once, in f64) and a
+    /// radius in `unit` (`0 <= radius <` a quarter circle; radius 0 is a point). The centre is
+    /// an `[f64; 3]` or a nalgebra `Vector3<f64>`.
+    ///
+    /// # Errors
+    ///
+    /// A [`CapError`] naming the value: a non-finite entry, a zero vector, a negative radius
+    /// or one of 90° or more, a bad sphere radius.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use spherical_laguerre::{Cap, CapError, RadiusUnit};
+    ///
+    /// let a = Cap::from_vector([0.0, 0.0, 2.0], 10.0, RadiusUnit::Degrees)?;
+    /// let b = Cap::from_vector(Vector3::new(0.0, 0.0, 1.0), 10.0, RadiusUnit::Degrees)?;
+    /// assert_eq!(a, b);
+    /// assert_eq!(a.centre(), [0.0, 0.0, 1.0]);
+    /// assert_eq!(
+    ///     Cap::from_vector([0.0; 3], 1.0, RadiusUnit::Radians),
+    ///     Err(CapError::ZeroCentre)
+    /// );
+    /// # Ok::<(), CapError>(())
+    /// ```
+    pub fn from_vector(
+        centre: impl Into<[f64; 3]>,
+        radius: f64,
+        unit: RadiusUnit,
+    ) -> Result<Cap, CapError> {
+        let centre: [f64; 3] = centre.into();
         for (value, what) in centre.iter().zip(["x", "y", "z"]) {
             finite(*value, what)?;
         }
@@ -80,7 +129,21 @@ impl Cap {
         })
     }
 
-    /// A cap from longitude and latitude in degrees and a radius in `unit`.
+    /// A cap from longitude and latitude in degrees (exact at multiples of 90°) and a radius
+    /// in `unit`.
+    ///
+    /// # Errors
+    ///
+    /// As [`Cap::from_vector`], and [`CapError::LatitudeOutOfRange`].
+    ///
+    /// ```
+    /// use spherical_laguerre::{Cap, RadiusUnit, EARTH_RADIUS_KM};
+    ///
+    /// let km = RadiusUnit::Kilometres { sphere_radius_km: EARTH_RADIUS_KM };
+    /// let tokyo = Cap::from_lon_lat(139.69, 35.69, 900.0, km)?;
+    /// assert!((tokyo.radius() - 900.0 / EARTH_RADIUS_KM).abs() < 1e-15);
+    /// # Ok::<(), spherical_laguerre::CapError>(())
+    /// ```
     pub fn from_lon_lat(
         lon: f64,
         lat: f64,
@@ -95,6 +158,11 @@ impl Cap {
         self.centre
     }
 
+    /// The unit centre vector, as a nalgebra vector.
+    pub fn centre_vector(&self) -> Vector3<f64> {
+        Vector3::from(self.centre)
+    }
+
     /// The angular radius in radians.
     pub fn radius(&self) -> f64 {
         self.radius
@@ -106,7 +174,8 @@ impl Cap {
     }
 
     /// The given centre vector scaled by a power of two (its largest entry in `[0.5, 1)`):
-    /// the exact direction the row names (see [`scale_to_unit_range`]).
+    /// the exact direction the row names (scaling by a power of two changes no mantissa bit,
+    /// unless an entry is more than `2^1021` times smaller than the largest).
     pub fn direction(&self) -> [f64; 3] {
         self.direction
     }
@@ -120,7 +189,7 @@ impl Cap {
     /// factor `t`) the dual point `c / t`. For a point, `t = 1` and `|c| <= 1` exactly (the
     /// plane touches the sphere at most in one direction, so in the diagram the point covers
     /// nothing); otherwise `t < 1` and `|c| > t` exactly.
-    pub fn plane(&self) -> Row {
+    pub fn plane(&self) -> [f64; 4] {
         self.plane
     }
 }
@@ -185,7 +254,7 @@ fn length_excess(c: [f64; 3]) -> f64 {
 /// the mantissas, so the direction is exactly that of `v`, unless an entry ends up below
 /// `2^-1022` (it is then rounded): only for entries more than `2^1021` times smaller than the
 /// largest.
-pub fn scale_to_unit_range(v: [f64; 3]) -> Option<[f64; 3]> {
+pub(crate) fn scale_to_unit_range(v: [f64; 3]) -> Option<[f64; 3]> {
     let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if largest == 0.0 || !largest.is_finite() || !v.iter().all(|x| x.is_finite()) {
         return None;
@@ -213,7 +282,7 @@ fn finite(value: f64, what: &'static str) -> Result<f64, CapError> {
 
 /// `v / |v|` in f64, scaled first so that neither huge nor subnormal entries lose the direction;
 /// `None` for the zero vector.
-pub fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
+pub(crate) fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
     let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if largest == 0.0 || !largest.is_finite() {
         return None;
@@ -225,7 +294,7 @@ pub fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// The unit vector at longitude `lon` and latitude `lat` (degrees); exact at multiples of 90.
-pub fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
+pub(crate) fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
     finite(lon, "longitude")?;
     finite(lat, "latitude")?;
     if lat.abs() > 90.0 {
@@ -238,7 +307,7 @@ pub fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
 
 /// `(sin x, cos x)` for `x` in degrees, reduced exactly to `[-45, 45]` first, so that multiples
 /// of 90 degrees give exact zeros and ones.
-pub fn sin_cos_degrees(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_degrees(x: f64) -> (f64, f64) {
     let reduced = x % 360.0; // exact
     let quadrant = (reduced / 90.0).round();
     let r = (reduced - 90.0 * quadrant).to_radians(); // the difference is exact
