@@ -16,7 +16,7 @@ edges, empty cells, duplicates, point location, the union of the caps and its co
 from __future__ import annotations
 
 from functools import cached_property
-from typing import NamedTuple, Optional, Tuple, Union
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -125,9 +125,9 @@ class SphericalLaguerreVoronoi:
     def __init__(
         self,
         points: ArrayLike,
-        radii: Union[ArrayLike, float, None] = None,
+        radii: ArrayLike | float | None = None,
         radius: float = 1.0,
-        center: Optional[ArrayLike] = None,
+        center: ArrayLike | None = None,
         *,
         method: str = "clip",
     ) -> None:
@@ -145,11 +145,11 @@ class SphericalLaguerreVoronoi:
         cls,
         lon: ArrayLike,
         lat: ArrayLike,
-        radii_km: Union[ArrayLike, float, None] = None,
+        radii_km: ArrayLike | float | None = None,
         *,
         sphere_radius_km: float = EARTH_RADIUS_KM,
         method: str = "clip",
-    ) -> "SphericalLaguerreVoronoi":
+    ) -> SphericalLaguerreVoronoi:
         """The diagram of caps given by longitude and latitude in degrees, radii in km.
 
         The sphere has radius ``sphere_radius_km`` (default the mean Earth radius), so
@@ -197,7 +197,7 @@ class SphericalLaguerreVoronoi:
         return self._native.regions()
 
     @cached_property
-    def _regions_csr(self) -> Tuple[NDArray[np.int64], NDArray[np.int64]]:
+    def _regions_csr(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         return self._native.regions_csr()
 
     @property
@@ -211,7 +211,7 @@ class SphericalLaguerreVoronoi:
         return self._regions_csr[1]
 
     @cached_property
-    def _ridges(self) -> Tuple[NDArray[np.int64], NDArray[np.int64]]:
+    def _ridges(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         return self._native.ridges()
 
     @property
@@ -251,9 +251,7 @@ class SphericalLaguerreVoronoi:
     def sort_vertices_of_regions(self) -> None:
         """Does nothing: regions are always sorted counter-clockwise (kept for scipy compatibility)."""
 
-    def locate(
-        self, q: ArrayLike
-    ) -> Tuple[Union[NDArray[np.int64], int], Union[NDArray[np.bool_], bool]]:
+    def locate(self, q: ArrayLike) -> tuple[NDArray[np.int64] | int, NDArray[np.bool_] | bool]:
         """The region owning each query direction, and whether it lies in the union of the caps.
 
         ``q`` is (M, 3) (or a single (3,) point); each direction ``q[i] - center`` is
@@ -277,7 +275,7 @@ class SphericalLaguerreVoronoi:
         """The union of the closed caps: its area and its boundary arcs (see :class:`UnionBoundary`)."""
         return UnionBoundary(*self._native.union(self.radius, tuple(self.center)))
 
-    def components(self) -> Tuple[int, NDArray[np.int64]]:
+    def components(self) -> tuple[int, NDArray[np.int64]]:
         """The connected components of the union of the closed caps (tangent caps meet).
 
         Returns ``(count, labels)``, ``labels[i]`` the component of point ``i``, numbered in
@@ -299,7 +297,7 @@ def lonlat_to_xyz(lon: ArrayLike, lat: ArrayLike) -> NDArray[np.float64]:
     return _native.lon_lat_to_xyz(_vector(lon, "lon"), _vector(lat, "lat"))
 
 
-def xyz_to_lonlat(xyz: ArrayLike) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+def xyz_to_lonlat(xyz: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Longitudes in (-180, 180] and latitudes in [-90, 90], degrees, of (N, 3) directions."""
     xyz = np.asarray(xyz, dtype=np.float64)
     if xyz.ndim != 2 or xyz.shape[1] != 3:
@@ -322,7 +320,7 @@ def _sphere_radius(radius: float) -> float:
     return radius
 
 
-def _center(center: Optional[ArrayLike]) -> NDArray[np.float64]:
+def _center(center: ArrayLike | None) -> NDArray[np.float64]:
     if center is None:
         return np.zeros(3)
     center = np.array(center, dtype=np.float64)
@@ -340,7 +338,7 @@ def _vector(values: ArrayLike, name: str) -> NDArray[np.float64]:
     return values
 
 
-def _per_row(values, n: int, name: str) -> Optional[NDArray[np.float64]]:
+def _per_row(values, n: int, name: str) -> NDArray[np.float64] | None:
     """``None``, or one float64 per row (a scalar is repeated)."""
     if values is None:
         return None
