@@ -191,8 +191,11 @@ class SphericalLaguerreVoronoi:
     def regions(self) -> list:
         """For each point, its region's vertex indices, counter-clockwise seen from outside.
 
-        ``[]`` for an empty region (a hidden cap or a duplicate row). Built on first access;
-        for large N :attr:`regions_indptr` and :attr:`regions_indices` are faster.
+        ``[]`` for an empty region (a hidden cap or a duplicate row), and also for the two
+        kinds of non-empty region without vertices: the whole sphere (a single non-empty
+        region) and a hemisphere (exactly two); :attr:`empty` tells them apart. Built on
+        first access; for large N :attr:`regions_indptr` and :attr:`regions_indices` are
+        faster.
         """
         return self._native.regions()
 

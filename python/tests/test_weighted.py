@@ -128,3 +128,23 @@ def test_hidden_cap_and_duplicates():
     # Neither the hidden cap nor the duplicate ever owns a direction.
     cell, _ = sv.locate(points)
     np.testing.assert_array_equal(cell, [0, 0, 2, 0, 4, 5, 6, 7])
+
+
+def test_inputs_scipy_rejects():
+    """One point, two points, and points on one great circle (scipy needs rank 3)."""
+    one = SphericalLaguerreVoronoi([[0.0, 0.0, 2.0]])
+    assert one.regions == [[]] and not one.empty.any() and len(one.vertices) == 0
+    np.testing.assert_allclose(one.calculate_areas(), [4 * np.pi], rtol=1e-15)
+    two = SphericalLaguerreVoronoi([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
+    assert two.regions == [[], []] and not two.empty.any()
+    np.testing.assert_allclose(two.calculate_areas(), [2 * np.pi, 2 * np.pi], rtol=1e-15)
+    # On the equator the regions are lunes between the poles; a lune spanning the angle
+    # w has area 2 w, and each region spans half the gaps to its two neighbours.
+    degrees = np.array([0.0, 53.0, 90.0, 180.0, 270.0])
+    lon = np.radians(degrees)
+    ring = SphericalLaguerreVoronoi(np.c_[np.cos(lon), np.sin(lon), np.zeros(5)])
+    gaps = np.radians(np.diff(np.r_[degrees, 360.0]))
+    spans = (gaps + np.roll(gaps, 1)) / 2
+    np.testing.assert_allclose(ring.calculate_areas(), 2 * spans, rtol=1e-13)
+    np.testing.assert_allclose(np.abs(ring.vertices[:, 2]), 1.0, rtol=1e-15)
+    assert all(len(r) == 2 for r in ring.regions)
