@@ -65,9 +65,9 @@ class Check(NamedTuple):
     """Whether both methods built the same diagram (cells, edges, vertices, duplicates)."""
     valid: bool
     """Whether both diagrams pass the library's invariant checks."""
-    differences: list
+    differences: list[str]
     """Descriptions of the combinatorial differences (empty when ``agree``)."""
-    violations: list
+    violations: list[str]
     """Descriptions of invariant violations of either diagram (empty when ``valid``)."""
 
 
@@ -169,7 +169,13 @@ class SphericalLaguerreVoronoi:
         self._init(native, native.centres() * radius, radius, np.zeros(3))
         return self
 
-    def _init(self, native, points, radius, center) -> None:
+    def _init(
+        self,
+        native: _native.Diagram,
+        points: NDArray[np.float64],
+        radius: float,
+        center: NDArray[np.float64],
+    ) -> None:
         self._native = native
         self.points = points
         self.radii = native.radii()
@@ -188,7 +194,7 @@ class SphericalLaguerreVoronoi:
         )
 
     @cached_property
-    def regions(self) -> list:
+    def regions(self) -> list[list[int]]:
         """For each point, its region's vertex indices, counter-clockwise seen from outside.
 
         ``[]`` for an empty region (a hidden cap or a duplicate row), and also for the two
@@ -341,7 +347,7 @@ def _vector(values: ArrayLike, name: str) -> NDArray[np.float64]:
     return values
 
 
-def _per_row(values, n: int, name: str) -> NDArray[np.float64] | None:
+def _per_row(values: ArrayLike | None, n: int, name: str) -> NDArray[np.float64] | None:
     """``None``, or one float64 per row (a scalar is repeated)."""
     if values is None:
         return None
