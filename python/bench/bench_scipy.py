@@ -4,11 +4,12 @@ On the same random points (uniform on the sphere, equal radii: the ordinary diag
 run, for each size: ``SphericalLaguerreVoronoi(points)`` plus ``calculate_areas()`` against
 ``scipy.spatial.SphericalVoronoi(points)`` plus ``calculate_areas()``, and their ratio. Then,
 at the largest size, the overhead of the Python construction over the same construction from
-Rust: ``slvd diagram FILE --format summary`` (its ``construction_seconds``: caps to finished
-diagram with areas) on a CSV of the same points.
+Rust: the example ``construct_points`` (caps of radius 0, then the diagram with its areas, as
+a library user calls them) on the same points, and for reference ``slvd diagram --format
+summary``, whose ``construction_seconds`` leave out the caps (they are built while reading).
 
-    cargo build --release                 # the slvd binary, for the Rust comparison
-    python python/bench/bench_scipy.py [--sizes 1e5,1e6] [--reps 3] [--slvd target/release/slvd]
+    cargo build --release --bin slvd --example construct_points    # the Rust baselines
+    python python/bench/bench_scipy.py [--sizes 1e5,1e6] [--reps 3]
 
 Each figure is the best of ``--reps`` runs (scipy: one run at sizes of 1e6 and more, it takes
 tens of seconds). Timings on a shared machine are noisy; compare the figures of one run.
@@ -53,6 +54,18 @@ def scipys(points):
     return SphericalVoronoi(points).calculate_areas()
 
 
+def example_seconds(example, points, method, reps):
+    """The best time of the Rust example ``construct_points`` on the points (radius 0)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "points.f64")
+        points.astype("<f8").tofile(path)
+        runs = []
+        for _ in range(reps):
+            result = subprocess.run([example, path, method], check=True, capture_output=True)
+            runs.append(float(result.stdout.split()[0]))
+        return min(runs)
+
+
 def slvd_seconds(slvd, points, method, reps):
     """The best ``construction_seconds`` of ``slvd diagram`` on the points (radius 0)."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -77,6 +90,11 @@ def main():
     parser.add_argument("--method", default="clip", choices=["clip", "hull"])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--slvd", default="target/release/slvd", help="the Rust CLI binary")
+    parser.add_argument(
+        "--example",
+        default="target/release/examples/construct_points",
+        help="the Rust example timing caps and diagram",
+    )
     args = parser.parse_args()
     sizes = [int(float(s)) for s in args.sizes.split(",")]
 
@@ -93,19 +111,21 @@ def main():
 
     n = max(sizes)
     points = sphere_points(n, args.seed)
-    if not os.path.exists(args.slvd):
-        print(f"(no {args.slvd}: run `cargo build --release` for the Rust comparison)")
+    missing = [p for p in (args.example, args.slvd) if not os.path.exists(p)]
+    if missing:
+        print(f"(no {', '.join(missing)}: build the Rust baselines, see the script's doc)")
         return 0
-    t_rust = slvd_seconds(args.slvd, points, args.method, args.reps)
     t_python = best_of(args.reps, ours, points, args.method)
+    t_rust = example_seconds(args.example, points, args.method, args.reps)
+    t_slvd = slvd_seconds(args.slvd, points, args.method, args.reps)
     sv = SphericalLaguerreVoronoi(points, method=args.method)
     t_regions = best_of(1, getattr, sv, "regions")
-    print(
-        f"at {n} points: Rust (slvd construction_seconds) {t_rust:.3f}s, "
-        f"Python (construction + calculate_areas) {t_python:.3f}s, "
-        f"overhead {100 * (t_python / t_rust - 1):+.1f}%"
-    )
-    print(f"  (the regions as lists of lists, built on first access: {t_regions:.3f}s more)")
+    print(f"at {n} points, caps to diagram with areas:")
+    print(f"  Python, SphericalLaguerreVoronoi + calculate_areas  {t_python:.3f}s")
+    print(f"  Rust, Cap::from_vector + diagram (construct_points) {t_rust:.3f}s")
+    print(f"  overhead of Python over Rust {100 * (t_python / t_rust - 1):+.1f}%")
+    print(f"  (slvd construction_seconds, without the caps: {t_slvd:.3f}s;")
+    print(f"   the regions as lists of lists, built on first access: {t_regions:.3f}s more)")
     return 0
 
 
