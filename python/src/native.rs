@@ -4,14 +4,12 @@
 use crate::input;
 use numpy::ndarray::Array2;
 use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
-use spherical_laguerre::components::components_with;
-use spherical_laguerre::diagram::compare;
-use spherical_laguerre::locate::Locator;
-use spherical_laguerre::union::{union_boundary, Arc};
-use spherical_laguerre::{diagram, Cap, Diagram, Method};
+use spherical_laguerre::{
+    compare, components, diagram, union_boundary, Arc, Cap, Diagram, Locator, Method,
+};
 use std::sync::OnceLock;
 
 /// A diagram on the unit sphere with the caps it was built from; the point locator is built
@@ -249,6 +247,11 @@ impl NativeDiagram {
                     end.extend([f64::NAN; 3]);
                     full.push(true);
                 }
+                _ => {
+                    return Err(PyRuntimeError::new_err(
+                        "the library returned a kind of union arc this package does not know",
+                    ))
+                }
             }
         }
         for lp in &boundary.loops {
@@ -267,7 +270,7 @@ impl NativeDiagram {
     /// The connected components of the union of the closed caps: their number and the
     /// component of every row, numbered in order of first appearance.
     fn components<'py>(&self, py: Python<'py>) -> (u32, Bound<'py, PyArray1<i64>>) {
-        let components = py.detach(|| components_with(&self.diagram, self.locator()));
+        let components = py.detach(|| components(&self.diagram));
         let labels: Vec<i64> = components.component.iter().map(|&c| i64::from(c)).collect();
         (components.count, labels.into_pyarray(py))
     }
@@ -276,8 +279,8 @@ impl NativeDiagram {
     /// differences between the two, and the invariant violations of either.
     fn check(&self, py: Python<'_>) -> PyResult<(Vec<String>, Vec<String>)> {
         let other = match self.diagram.method() {
-            Method::Clip => Method::Hull,
             Method::Hull => Method::Clip,
+            _ => Method::Hull,
         };
         py.detach(|| {
             let other = diagram(&self.caps, other).map_err(|e| e.to_string())?;
@@ -300,7 +303,7 @@ impl NativeDiagram {
 
 impl NativeDiagram {
     fn locator(&self) -> &Locator {
-        self.locator.get_or_init(|| Locator::new(&self.diagram))
+        self.locator.get_or_init(|| self.diagram.locator())
     }
 }
 

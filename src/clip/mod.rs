@@ -1,7 +1,7 @@
 //! Algorithm 1: the diagram as the central projection of the polytope `I_v`, built by clipping
 //! a bounded polytope with the half-spaces of the caps one by one.
 //!
-//! MATH.md section 4: with `v` strictly inside conv(G*), the polytope
+//! `papers/shifted-frame.md`: with `v` strictly inside conv(G*), the polytope
 //! `I_v = {y : y . (P_i* - v) <= 1 for all i}` is bounded, contains the origin, and its central
 //! projection is the whole diagram, also when `I(G)` itself is unbounded. Its planes are
 //! `h_i M` with `det M = 1`, so every `orient4` on them equals `orient4` on the original rows:
@@ -30,7 +30,7 @@ mod tests;
 use crate::diagram::DualComplex;
 use crate::planes::{Planes, SpatialOrder};
 use crate::predicates::{orient3_minors_vanish, orient4, InteriorReference, Row, Sign};
-use crate::vector::{cross, dot, sub};
+use crate::vector::{cross, dot, dual_point, sub};
 use clipping::{Clip, Scratch};
 use polytope::Polytope;
 
@@ -154,11 +154,6 @@ fn farthest_from_plane(rows: &[Row], p: [f64; 3], normal: [f64; 3]) -> u32 {
         }
     }
     best
-}
-
-/// The dual point `c / t` of a plane, rounded.
-fn dual_point(r: &Row) -> [f64; 3] {
-    [r[0] / r[3], r[1] / r[3], r[2] / r[3]]
 }
 
 /// The tetrahedron of planes `[a, b, c, d]` clipped by every other plane of `order`.

@@ -98,6 +98,7 @@ impl ClaimedDiagram {
         self.nonempty.len()
     }
 
+    /// Whether the claim has no cell.
     pub fn is_empty(&self) -> bool {
         self.nonempty.is_empty()
     }
@@ -141,14 +142,17 @@ impl Diagram {
 }
 
 /// What a certificate checked.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub struct CertifiedCounts {
     /// Input rows.
     pub caps: usize,
     /// Non-empty cells.
     pub cells: usize,
-    /// Vertices and edges of the claim.
+    /// Vertices of the claim.
     pub vertices: usize,
+    /// Edges of the claim.
     pub edges: usize,
     /// Caps without a cell proven hidden by another cap's region (not duplicates).
     pub hidden: usize,
@@ -161,7 +165,9 @@ pub struct CertifiedCounts {
 }
 
 /// What part of the claim a violation concerns.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub enum FlawKind {
     /// Index ranges, list lengths, the number of cells.
     Structure,
@@ -183,8 +189,11 @@ pub enum FlawKind {
 
 /// One way in which the claim is wrong, in words.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Flaw {
+    /// The part of the claim concerned.
     pub kind: FlawKind,
+    /// What is wrong, naming cells, vertices or rows.
     pub message: String,
 }
 
@@ -207,6 +216,7 @@ impl fmt::Display for Flaw {
 /// The outcome of certifying a claim: the counts checked and the first violations.
 #[derive(Clone, Debug)]
 pub struct Certificate {
+    /// What was checked.
     pub counts: CertifiedCounts,
     violations: Vec<Flaw>,
     violation_count: usize,
