@@ -2,6 +2,7 @@
 
 mod check;
 mod explain;
+mod gen;
 mod queries;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -25,6 +26,10 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Worker threads for the parallel stages (default: all cores); the output is the same
+    /// for every count.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -37,7 +42,8 @@ enum Command {
         /// (Algorithm 2, dual convex hull).
         #[arg(long, value_enum, default_value = "clip")]
         method: MethodArg,
-        /// json: the whole diagram; summary: counts, exact fallbacks and construction time.
+        /// json: the whole diagram; summary: counts, exact fallbacks and construction time;
+        /// npz: the diagram as named NumPy arrays (see the README).
         #[arg(long, value_enum, default_value = "json")]
         format: Format,
         /// Write to this file instead of standard output.
@@ -60,7 +66,8 @@ enum Command {
         #[command(flatten)]
         input: InputArgs,
         /// CSV of query points with a header: lon,lat (degrees) or x,y,z; `-` reads
-        /// standard input.
+        /// standard input. A file ending in .npy is a float64 array, N x 3 (x,y,z) or
+        /// N x 2 (lon,lat).
         points: String,
         #[command(flatten)]
         query: QueryArgs,
@@ -82,6 +89,20 @@ enum Command {
         #[command(flatten)]
         query: QueryArgs,
     },
+    /// Write seeded benchmark caps (x,y,z,radius in radians) as .npy or CSV.
+    Gen {
+        /// equal, scaled, big or clustered (see the README).
+        #[arg(value_enum)]
+        case: gen::Case,
+        /// Number of caps (`1e6` is accepted).
+        n: String,
+        /// Seed of the generator.
+        #[arg(long, default_value_t = gen::DEFAULT_SEED)]
+        seed: u64,
+        /// Output file, ending in .npy or .csv.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
 }
 
 /// How the diagram behind a query is built and where the answer goes.
@@ -99,6 +120,8 @@ struct QueryArgs {
 #[derive(Args)]
 struct InputArgs {
     /// CSV with a header: lon,lat (degrees) or x,y,z, and radius; `-` reads standard input.
+    /// A file ending in .npy is a float64 array, N x 4 (x,y,z,radius) or N x 3
+    /// (lon,lat,radius).
     input: String,
     /// Unit of the radius column.
     #[arg(long, value_enum, default_value = "deg")]
@@ -125,6 +148,7 @@ enum MethodArg {
 enum Format {
     Json,
     Summary,
+    Npz,
 }
 
 impl From<MethodArg> for Method {
@@ -158,12 +182,28 @@ impl std::fmt::Display for Failure {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(failure) = set_threads(cli.threads) {
+        eprintln!("slvd: {failure}");
+        return ExitCode::from(2);
+    }
     match run(cli.command) {
         Ok(code) => code,
         Err(failure) => {
             eprintln!("slvd: {failure}");
             ExitCode::from(2)
         }
+    }
+}
+
+/// Size the global thread pool that the library's parallel stages run on.
+fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
+    match threads {
+        None => Ok(()),
+        Some(0) => Err(Failure::Usage("--threads must be at least 1".into())),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| Failure::Usage(format!("--threads {n}: {e}"))),
     }
 }
 
@@ -201,6 +241,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             query,
         } => queries::union(&input, contributions, &query),
         Command::Components { input, query } => queries::components(&input, &query),
+        Command::Gen {
+            case,
+            n,
+            seed,
+            output,
+        } => gen::run(case, &n, seed, &output),
     }
 }
 
@@ -214,6 +260,7 @@ fn emit<W: Write>(
     match format {
         Format::Json => io::write_diagram_json(diagram, out),
         Format::Summary => io::write_summary_json(&Summary::new(diagram, fallbacks, seconds), out),
+        Format::Npz => io::write_diagram_npz(diagram, out),
     }
 }
 
@@ -262,11 +309,23 @@ impl InputArgs {
         }
     }
 
-    /// Read and validate the caps (at least one).
+    /// Read and validate the caps (at least one): a `.npy` array by its extension, CSV
+    /// otherwise.
     fn read(&self) -> Result<CapTable, Failure> {
         let unit = self.unit()?;
-        read_file(&self.input, |reader| io::read_caps(reader, unit))
+        if is_npy(&self.input) {
+            read_file(&self.input, |reader| io::read_caps_npy(reader, unit))
+        } else {
+            read_file(&self.input, |reader| io::read_caps(reader, unit))
+        }
     }
+}
+
+/// Whether `path` names a `.npy` array (standard input is always CSV).
+pub(crate) fn is_npy(path: &str) -> bool {
+    std::path::Path::new(path)
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
 }
 
 /// Open `path` (`-` is standard input) and parse it with `parse`; errors name the file.

@@ -1,6 +1,6 @@
 //! `slvd locate`, `slvd union`, `slvd components`: the queries answered through the diagram.
 
-use super::{read_file, write_output, Failure, InputArgs, QueryArgs};
+use super::{is_npy, read_file, write_output, Failure, InputArgs, QueryArgs};
 use spherical_laguerre::io;
 use spherical_laguerre::locate::Locator;
 use spherical_laguerre::{components as comp, diagram, union as uni, Diagram};
@@ -25,7 +25,11 @@ pub(crate) fn locate(
         ));
     }
     let diagram = build(input, query)?;
-    let points = read_file(points, |reader| io::read_points(reader))?;
+    let points = if is_npy(points) {
+        read_file(points, |reader| io::read_points_npy(reader))?
+    } else {
+        read_file(points, |reader| io::read_points(reader))?
+    };
     let locator = Locator::new(&diagram);
     drop(diagram);
     let cells = locator.locate_many(&points);

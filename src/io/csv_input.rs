@@ -26,6 +26,15 @@ pub struct CapTable {
 }
 
 impl CapTable {
+    /// A table of caps without other columns (read from a binary array).
+    pub(crate) fn from_caps(caps: Vec<Cap>) -> CapTable {
+        CapTable {
+            caps,
+            extra_columns: Vec::new(),
+            extra_values: Vec::new(),
+        }
+    }
+
     /// The values of [`CapTable::extra_columns`] in data row `row`.
     pub fn extra(&self, row: usize) -> &[Box<str>] {
         let width = self.extra_columns.len();
@@ -60,6 +69,16 @@ pub enum InputError {
         row: u64,
         line: u64,
         column: String,
+        problem: Problem,
+    },
+    /// A binary array (`.npy`) that is not what the command reads (the message says why).
+    #[error("{0}")]
+    Array(String),
+    /// A bad value in row `row` of a binary array (no lines there).
+    #[error("row {row}, column {column}: {problem}")]
+    ArrayRow {
+        row: u64,
+        column: &'static str,
         problem: Problem,
     },
 }

@@ -1,4 +1,4 @@
-//! Reading caps and query points from CSV; writing diagrams and query answers (CSV, JSON).
+//! Reading caps and query points from CSV or `.npy` arrays; writing diagrams and query answers (CSV, JSON).
 //!
 //! This is the boundary of the library: every value read here is validated once (through
 //! [`crate::Cap`]) and every problem is a typed [`InputError`] naming the data row, the file
@@ -8,8 +8,12 @@
 
 mod csv_input;
 mod json_output;
+mod npy;
+mod npz;
 mod query_output;
 
 pub use csv_input::{read_caps, read_points, CapTable, InputError, Problem};
 pub use json_output::{write_diagram_json, write_summary_json, Summary};
+pub use npy::{read_caps_npy, read_points_npy, write_npy_header};
+pub use npz::write_diagram_npz;
 pub use query_output::{write_components_json, write_locate_csv, write_union_json};
