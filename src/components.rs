@@ -19,7 +19,11 @@
 
 use crate::diagram::Diagram;
 use crate::locate::Locator;
+use crate::parallel::map_indices;
 use crate::predicates::caps_meet;
+
+/// Caps or edges per parallel task.
+const PER_TASK: usize = 4096;
 
 /// The components of the union of the caps.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -76,24 +80,34 @@ pub fn components(diagram: &Diagram) -> Components {
 /// [`components`] reusing an existing locator of the same diagram.
 pub fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
     let n = diagram.len();
-    let mut sets = DisjointSets::new(n);
-    for [i, j] in diagram.delaunay() {
-        if caps_meet(diagram.plane(i), diagram.plane(j)) {
-            sets.join(i, j);
-        }
-    }
+    // The exact tests run in parallel; the joins, in a fixed order, do not depend on it (nor
+    // does the numbering, which is by first appearance).
+    let edges = diagram.edges();
+    let meeting = map_indices(edges.len(), PER_TASK, |e| {
+        let [i, j] = edges[e].cells;
+        caps_meet(diagram.plane(i), diagram.plane(j))
+    });
     let planes = diagram.planes();
-    for k in 0..n as u32 {
+    let partner = map_indices(n, PER_TASK, |k| {
+        let k = k as u32;
         let owner = planes.owner(k);
         if owner != k {
-            sets.join(k, owner);
-            continue;
+            return owner;
         }
         let row = diagram.plane(k);
         let cell = locator.owner_of_direction(&[row[0], row[1], row[2]]);
         if cell != k && caps_meet(row, diagram.plane(cell)) {
-            sets.join(k, cell);
+            cell
+        } else {
+            k
         }
+    });
+    let mut sets = DisjointSets::new(n);
+    for (edge, _) in edges.iter().zip(&meeting).filter(|(_, &meet)| meet) {
+        sets.join(edge.cells[0], edge.cells[1]);
+    }
+    for (k, &p) in partner.iter().enumerate() {
+        sets.join(k as u32, p);
     }
     number_by_first_appearance(&mut sets, n)
 }

@@ -15,6 +15,7 @@ pub mod hull;
 pub mod io;
 pub mod locate;
 pub mod memory;
+mod parallel;
 pub mod planes;
 pub mod predicates;
 mod prefetch;

@@ -300,15 +300,22 @@ impl Locator {
         self.generator_of(self.walk(u, self.start_for(u)))
     }
 
-    /// [`Locator::locate`] for every point, in order.
+    /// [`Locator::locate`] for every point, in order; batches of points run in parallel
+    /// (see [`crate::parallel`]).
+    pub fn locate_many(&self, points: &[[f64; 3]]) -> Vec<u32> {
+        crate::parallel::map_chunks(points.len(), 1 << 14, |range, out| {
+            self.locate_batch(&points[range], out)
+        })
+    }
+
+    /// [`Locator::locate`] for every point of `points`, appended to `out` in order.
     ///
     /// Points are processed in chunks: every query's bucket is computed first, then while
     /// query `q` walks, the bucket of `q + 2 AHEAD` and the first block of `q + AHEAD` are
     /// prefetched, so the memory latencies of several queries overlap.
-    pub fn locate_many(&self, points: &[[f64; 3]]) -> Vec<u32> {
+    fn locate_batch(&self, points: &[[f64; 3]], out: &mut Vec<u32>) {
         const CHUNK: usize = 256;
         const AHEAD: usize = 8;
-        let mut out = Vec::with_capacity(points.len());
         let mut queries: Vec<Option<([f64; 3], u32)>> = Vec::with_capacity(CHUNK);
         for chunk in points.chunks(CHUNK) {
             queries.clear();
@@ -338,7 +345,6 @@ impl Locator {
                 });
             }
         }
-        out
     }
 
     /// Whether direction `u` lies in the union of the closed caps, exactly: iff it lies in the

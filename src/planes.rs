@@ -7,6 +7,7 @@
 use crate::cap::Cap;
 use crate::hilbert;
 use crate::predicates::{proportional, Row};
+use rayon::prelude::*;
 
 /// The planes `h_i = (c_i, cos r_i)` of the input caps, in input order, with duplicates
 /// grouped.
@@ -27,7 +28,7 @@ impl Planes {
     /// sort on a 32-bit mix of the quotient's bits, O(n). Rows of different planes that share a
     /// key (rare) are only compared, never merged.
     pub fn new(caps: &[Cap]) -> Planes {
-        Planes::from_rows(caps.iter().map(Cap::plane).collect())
+        Planes::from_rows(caps.par_iter().map(Cap::plane).collect())
     }
 
     /// Planes from rows that already satisfy the cap invariants (finite, `|c| ~ 1`, `t` in
@@ -39,7 +40,7 @@ impl Planes {
         );
         let mut owner: Vec<u32> = (0..rows.len() as u32).collect();
         let mut keyed: Vec<(u32, u32)> = rows
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(i, row)| {
                 let key = [0, 1, 2].iter().fold(0u64, |h, &k| {
@@ -133,10 +134,10 @@ impl SpatialOrder {
     /// The spatial order of the planes `indices` (each once), with an insertion order seeded by
     /// `seed`.
     pub fn new(planes: &Planes, indices: &[u32], seed: u64) -> SpatialOrder {
-        // Keys are computed in input order (sequential reads of the rows); the radix sort is
-        // stable, so equal keys keep input order.
+        // Keys are computed in input order (sequential reads of the rows, in parallel
+        // chunks); the radix sort is stable, so equal keys keep input order.
         let mut keyed: Vec<(u32, u32)> = indices
-            .iter()
+            .par_iter()
             .map(|&i| {
                 let row = planes.row(i);
                 (cube_hilbert_key([row[0], row[1], row[2]]), i)

@@ -527,17 +527,22 @@ fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry:
 /// The area of `cap_i ∩ cell_i` for every generator `i` (0 for empty cells and duplicates):
 /// how much each cap contributes to the union, whose area is their sum.
 pub fn cap_contributions(diagram: &Diagram) -> Vec<f64> {
-    (0..diagram.len() as u32)
-        .map(|i| piece(diagram, i).area)
-        .collect()
+    crate::parallel::map_indices(diagram.len(), CELLS_PER_TASK, |i| {
+        piece(diagram, i as u32).area
+    })
 }
+
+/// Cells per parallel task of [`cap_contributions`] and [`union_boundary`].
+const CELLS_PER_TASK: usize = 4096;
 
 /// The boundary of the union of the closed caps, as closed loops of circle arcs, and its area.
 pub fn union_boundary(diagram: &Diagram) -> UnionBoundary {
+    let pieces =
+        crate::parallel::map_indices(diagram.len(), CELLS_PER_TASK, |i| piece(diagram, i as u32));
+    // Summed and linked in generator order, whatever the number of threads.
     let mut area = 0.0;
     let mut arcs: Vec<CellArc> = Vec::new();
-    for i in 0..diagram.len() as u32 {
-        let p = piece(diagram, i);
+    for p in pieces {
         area += p.area;
         arcs.extend(p.arcs);
     }

@@ -1,6 +1,7 @@
 //! `slvd locate`, `slvd union`, `slvd components`: the queries answered through the diagram.
 
 use super::{is_npy, read_file, write_output, Failure, InputArgs, QueryArgs};
+use rayon::prelude::*;
 use spherical_laguerre::io;
 use spherical_laguerre::locate::Locator;
 use spherical_laguerre::{components as comp, diagram, union as uni, Diagram};
@@ -33,7 +34,7 @@ pub(crate) fn locate(
     let locator = Locator::new(&diagram);
     drop(diagram);
     let cells = locator.locate_many(&points);
-    let inside: Vec<bool> = points.iter().map(|&u| locator.in_union(u)).collect();
+    let inside: Vec<bool> = points.par_iter().map(|&u| locator.in_union(u)).collect();
     write_output(query.output.as_ref(), |out| {
         io::write_locate_csv(&cells, &inside, out)
     })?;

@@ -10,6 +10,7 @@ use crate::planes::Planes;
 use crate::predicates::{dual_point, plane_normal, plane_normal_of_points, DualPoint};
 use crate::prefetch::prefetch;
 use crate::vector::{cross, dot};
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use std::f64::consts::PI;
 
@@ -17,6 +18,8 @@ use std::f64::consts::PI;
 const UNSET: u32 = u32::MAX;
 /// Facets with more corners than this are searched through a map.
 const SCAN_LIMIT: usize = 16;
+/// Cells per parallel task of the area computation.
+const AREAS_PER_TASK: usize = 4096;
 
 /// The face structure of the convex hull of the distinct dual points, as an algorithm found it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -304,12 +307,11 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             continue;
         }
         let (l, start_slot) = (l as u32, start_slot as usize);
-        let i = generators[l as usize];
         let cell = diagram.cell_offsets[l as usize] as usize
             ..diagram.cell_offsets[l as usize + 1] as usize;
         let start_facet = facet_of(start_slot);
         let (mut f, mut slot) = (start_facet, start_slot);
-        for _ in cell.clone() {
+        for _ in cell {
             let facet = range(f);
             if vertex_of[f as usize] == UNSET {
                 vertex_of[f as usize] = diagram.vertices.len() as u32;
@@ -346,10 +348,25 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             (start_facet, start_slot),
             "bug: cell walk did not close"
         );
-        // Rounding can push the area of a sliver below zero; the true area is positive.
-        diagram.cell_area[l as usize] = polygon_area(diagram, i, cell).max(0.0);
     }
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
+    // The areas, cell by cell in parallel (the walk above fixed everything they read).
+    let mut areas = std::mem::take(&mut diagram.cell_area);
+    areas[..local_count]
+        .par_chunks_mut(AREAS_PER_TASK)
+        .enumerate()
+        .for_each(|(chunk, areas)| {
+            for (k, area) in areas.iter_mut().enumerate() {
+                let l = chunk * AREAS_PER_TASK + k;
+                let cell = diagram.cell_offsets[l] as usize..diagram.cell_offsets[l + 1] as usize;
+                if !cell.is_empty() {
+                    // Rounding can push the area of a sliver below zero; the true area is
+                    // positive.
+                    *area = polygon_area(diagram, generators[l], cell).max(0.0);
+                }
+            }
+        });
+    diagram.cell_area = areas;
     let edge_count = corners.len() / 2;
     drop((corners, across, vertex_of, points, first_slot));
     drop((facet_of_slot, slot_in_large));

@@ -141,6 +141,30 @@ pub fn exact_counts() -> ExactCounts {
     COUNTS.with(|counts| counts.get())
 }
 
+/// Run `f` and return, with its result, the exact-stage runs it caused on this thread, which
+/// are taken out of this thread's counts (so that work done on a worker thread can be
+/// credited to the thread it was done for, see [`add_counts`]).
+pub(crate) fn counted<R>(f: impl FnOnce() -> R) -> (R, ExactCounts) {
+    let before = exact_counts();
+    let result = f();
+    let caused = exact_counts().since(&before);
+    COUNTS.with(|counts| counts.set(before));
+    (result, caused)
+}
+
+/// Add `extra` to this thread's counts.
+pub(crate) fn add_counts(extra: ExactCounts) {
+    COUNTS.with(|counts| {
+        let c = counts.get();
+        counts.set(ExactCounts {
+            orient4: c.orient4 + extra.orient4,
+            reference: c.reference + extra.reference,
+            proximity: c.proximity + extra.proximity,
+            other: c.other + extra.other,
+        });
+    });
+}
+
 /// Unit roundoff of f64 (round to nearest): every basic operation returns `x (1 + d)`, `|d| <= U`,
 /// unless it underflows.
 pub(crate) const U: f64 = f64::EPSILON / 2.0;
