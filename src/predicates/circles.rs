@@ -13,7 +13,11 @@
 //! evaluated again on exact dyadic numbers (every f64 is `m 2^e`, products and sums of those
 //! stay dyadic, so nothing is rounded) and the sign of `a + b sqrt(q)` is decided by comparing
 //! `a^2` with `b^2 q`. Every exact evaluation counts as `other` in
-//! [`exact_counts`](super::exact_counts).
+//! [`exact_counts`](super::exact_counts). Ahead of the intervals, a plain f64 evaluation of
+//! the same formulas with a constant error bound per formula decides most inputs
+//! ([`float_filter`]).
+
+mod float_filter;
 
 use super::exact::Dyadic;
 use super::{count_exact, Counter, Row, Sign};
@@ -270,7 +274,9 @@ fn centre_gap<N: Number>(a: &Row, b: &Row) -> N {
 /// Whether the cap of row `a` is non-empty (`|c|^2 >= t^2`; a cap of radius 0 whose rounded
 /// centre is shorter than 1 is empty). Exact.
 pub fn cap_nonempty(a: &Row) -> bool {
-    decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a)) != Sign::Negative
+    float_filter::emptiness_sign(a)
+        .unwrap_or_else(|| decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a)))
+        != Sign::Negative
 }
 
 /// How the circles of caps `a` and `b` meet, exactly: `Positive` = they cross in two points,
@@ -280,10 +286,12 @@ pub fn cap_nonempty(a: &Row) -> bool {
 /// Requires non-empty caps (see [`cap_nonempty`]). Symmetric in `a, b`; invariant under
 /// positive scaling of either row. Identical circles (duplicate rows) give `Zero`.
 pub fn circles_meet(a: &Row, b: &Row) -> Sign {
-    decide_polynomial(
-        || crossing_discriminant::<Interval>(a, b),
-        || crossing_discriminant::<Exact>(a, b),
-    )
+    float_filter::discriminant_sign(a, b).unwrap_or_else(|| {
+        decide_polynomial(
+            || crossing_discriminant::<Interval>(a, b),
+            || crossing_discriminant::<Exact>(a, b),
+        )
+    })
 }
 
 /// Whether the closed caps of rows `a` and `b` have a common point, exactly. Tangent caps
@@ -297,10 +305,12 @@ pub fn caps_meet(a: &Row, b: &Row) -> bool {
     if !cap_nonempty(a) || !cap_nonempty(b) {
         return false;
     }
-    let gap = decide_polynomial(
-        || centre_gap::<Interval>(a, b),
-        || centre_gap::<Exact>(a, b),
-    );
+    let gap = float_filter::centre_gap_sign(a, b).unwrap_or_else(|| {
+        decide_polynomial(
+            || centre_gap::<Interval>(a, b),
+            || centre_gap::<Exact>(a, b),
+        )
+    });
     gap != Sign::Positive || circles_meet(a, b) != Sign::Negative
 }
 
@@ -355,10 +365,12 @@ fn crossing_side_form<N: Number>(a: &Row, b: &Row, branch: Branch, k: &Row) -> R
 /// Requires circles that meet ([`circles_meet`] not `Negative`) with non-parallel centres.
 /// Swapping `a, b` together with the branch gives the same point and the same sign.
 pub fn crossing_side(a: &Row, b: &Row, branch: Branch, k: &Row) -> Sign {
-    decide_root_form(
-        || crossing_side_form::<Interval>(a, b, branch, k),
-        || crossing_side_form::<Exact>(a, b, branch, k),
-    )
+    float_filter::crossing_side_sign(a, b, branch, k).unwrap_or_else(|| {
+        decide_root_form(
+            || crossing_side_form::<Interval>(a, b, branch, k),
+            || crossing_side_form::<Exact>(a, b, branch, k),
+        )
+    })
 }
 
 /// `u . c - t |u|` as a root form.
@@ -376,10 +388,12 @@ fn direction_form<N: Number>(u: &[f64; 3], a: &Row) -> RootForm<N> {
 /// closed cap of row `a`: `sign(u . c - t |u|)`, `Positive` = strictly inside, `Zero` = on the
 /// circle, `Negative` = outside.
 pub fn direction_in_cap(u: &[f64; 3], a: &Row) -> Sign {
-    decide_root_form(
-        || direction_form::<Interval>(u, a),
-        || direction_form::<Exact>(u, a),
-    )
+    float_filter::direction_sign(u, a).unwrap_or_else(|| {
+        decide_root_form(
+            || direction_form::<Interval>(u, a),
+            || direction_form::<Exact>(u, a),
+        )
+    })
 }
 
 /// The inward bisector normal of cell `i` against `j`: `t_j c_i - t_i c_j`, a positive
@@ -415,10 +429,12 @@ fn vertex_form<N: Number>(i: &Row, before: &Row, after: &Row) -> RootForm<N> {
 /// normals points to the corner, not to its antipode). Requires `before` and `after` to be
 /// consecutive neighbours of a non-empty cell `i`.
 pub fn vertex_in_cap(i: &Row, before: &Row, after: &Row) -> Sign {
-    decide_root_form(
-        || vertex_form::<Interval>(i, before, after),
-        || vertex_form::<Exact>(i, before, after),
-    )
+    float_filter::vertex_sign(i, before, after).unwrap_or_else(|| {
+        decide_root_form(
+            || vertex_form::<Interval>(i, before, after),
+            || vertex_form::<Exact>(i, before, after),
+        )
+    })
 }
 
 #[cfg(test)]
