@@ -7,7 +7,9 @@
 //! at the sizes up to 1e6 only (at 1e7 one read takes seconds).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use spherical_laguerre::io::{read_caps, read_caps_npy, write_diagram_npz, write_npy_header};
+use spherical_laguerre::internal::{
+    read_caps, read_caps_npy, write_diagram_json, write_diagram_npz, write_npy_header,
+};
 use spherical_laguerre::{diagram, Method, RadiusUnit};
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Write};
@@ -104,7 +106,7 @@ fn write(c: &mut Criterion) {
     group.bench_function(BenchmarkId::new("json", n), |b| {
         b.iter(|| {
             let mut out = Vec::new();
-            spherical_laguerre::io::write_diagram_json(&d, &mut out).unwrap();
+            write_diagram_json(&d, &mut out).unwrap();
             out
         })
     });

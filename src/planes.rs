@@ -19,6 +19,9 @@ use rayon::prelude::*;
 pub struct Planes {
     rows: Vec<Row>,
     owner: Vec<u32>,
+    /// `(row, direction)` for every point cap (`t = 1`), by row: the exact direction the
+    /// input named (see [`Cap::direction`]), which its rounded plane does not keep.
+    points: Vec<(u32, [f64; 3])>,
 }
 
 impl Planes {
@@ -28,11 +31,16 @@ impl Planes {
     /// sort on a 32-bit mix of the quotient's bits, O(n). Rows of different planes that share a
     /// key (rare) are only compared, never merged.
     pub fn new(caps: &[Cap]) -> Planes {
-        Planes::from_rows(caps.par_iter().map(Cap::plane).collect())
+        let mut planes = Planes::from_rows(caps.par_iter().map(Cap::plane).collect());
+        planes.points = (caps.iter().enumerate())
+            .filter(|(_, cap)| cap.is_point())
+            .map(|(i, cap)| (i as u32, cap.direction()))
+            .collect();
+        planes
     }
 
     /// Planes from rows that already satisfy the cap invariants (finite, `|c| ~ 1`, `t` in
-    /// `(0, 1]`).
+    /// `(0, 1]`, see [`Cap::plane`]); a row with `t = 1` is a point in the direction of its `c`.
     pub fn from_rows(rows: Vec<Row>) -> Planes {
         assert!(
             rows.len() < u32::MAX as usize,
@@ -69,16 +77,31 @@ impl Planes {
                 }
             }
         }
-        Planes { rows, owner }
+        let points = (rows.iter().enumerate())
+            .filter(|(_, row)| row[3] == 1.0)
+            .map(|(i, row)| (i as u32, [row[0], row[1], row[2]]))
+            .collect();
+        Planes {
+            rows,
+            owner,
+            points,
+        }
+    }
+
+    /// Whether row `i` is a point cap (`t = 1`, see [`Cap::plane`]).
+    #[inline]
+    pub fn is_point(&self, i: u32) -> bool {
+        self.rows[i as usize][3] == 1.0
+    }
+
+    /// The point caps as `(row, exact direction)`, by row.
+    pub fn points(&self) -> &[(u32, [f64; 3])] {
+        &self.points
     }
 
     /// Number of input rows (duplicates included).
     pub fn len(&self) -> usize {
         self.rows.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
     }
 
     /// The plane of row `i`.
@@ -201,15 +224,7 @@ fn biased_rounds(len: usize, seed: u64) -> Vec<u32> {
 /// Position of a direction along a Hilbert curve on one face of the cube map (31 bits: 3 for
 /// the face, 2 x 14 for the curve).
 fn cube_hilbert_key(v: [f64; 3]) -> u32 {
-    let a = v.map(f64::abs);
-    let (axis, u, w) = if a[0] >= a[1] && a[0] >= a[2] {
-        (0, v[1] / a[0], v[2] / a[0])
-    } else if a[1] >= a[2] {
-        (1, v[0] / a[1], v[2] / a[1])
-    } else {
-        (2, v[0] / a[2], v[1] / a[2])
-    };
-    let face = axis * 2 + usize::from(v[axis] < 0.0);
+    let (face, u, w) = hilbert::cube_face(&v);
     const BITS: u32 = 14;
     const SIDE: f64 = (1u32 << BITS) as f64;
     let grid = |x: f64| (((x + 1.0) * 0.5 * SIDE) as u32).min((1 << BITS) - 1);

@@ -3,18 +3,21 @@
 //!
 //! Format: a header line naming the columns (case-insensitive, surrounding spaces ignored),
 //! then one data row per line. `lon,lat` (also `longitude,latitude`) are degrees; `x,y,z` is
-//! any non-zero vector (normalised once in f64). When both sets are present, `lon,lat` is used.
+//! any non-zero vector (see [`Cap`] for what the cap keeps of it). When both sets are present, `lon,lat` is used.
 //! `radius` is in the unit chosen by the caller. Fields may be quoted (`"Washington, D.C."`). Every other column is kept as text, per row,
 //! so that later output formats can echo it (a station name, say). Lines starting with `#`
 //! and blank lines are skipped and are not data rows. Every row must have as many fields as
 //! the header.
 
-use crate::cap::{lon_lat_to_vector, normalise, Cap, CapError, RadiusUnit};
+use crate::cap::{lon_lat_to_vector, Cap, CapError, RadiusUnit};
 use csv::{ByteRecord, ReaderBuilder, Trim};
 use std::io::{BufRead, BufReader, Read};
 
 /// Caps read from CSV, in data-row order, with the columns that were not used.
+///
+/// No output carries the unused columns yet (only the tests read them), hence the `allow`.
 #[derive(Clone, Debug)]
+#[allow(dead_code)]
 pub struct CapTable {
     /// One cap per data row.
     pub caps: Vec<Cap>,
@@ -36,6 +39,7 @@ impl CapTable {
     }
 
     /// The values of [`CapTable::extra_columns`] in data row `row`.
+    #[allow(dead_code)]
     pub fn extra(&self, row: usize) -> &[Box<str>] {
         let width = self.extra_columns.len();
         &self.extra_values[row * width..(row + 1) * width]
@@ -239,13 +243,14 @@ impl RowReader<'_> {
                 value: v[bad],
             }));
         }
-        normalise(v).ok_or_else(|| {
-            let column = match self.layout.centre {
-                CentreColumns::Vector { xyz } => xyz.map(|k| self.layout.names[k].clone()),
-                CentreColumns::LonLat { .. } => unreachable!("bug: lon,lat gave a zero vector"),
-            };
-            self.error(column.join(","), Problem::ZeroVector)
-        })
+        if v.iter().any(|&x| x != 0.0) {
+            return Ok(v);
+        }
+        let column = match self.layout.centre {
+            CentreColumns::Vector { xyz } => xyz.map(|k| self.layout.names[k].clone()),
+            CentreColumns::LonLat { .. } => unreachable!("bug: lon,lat gave a zero vector"),
+        };
+        Err(self.error(column.join(","), Problem::ZeroVector))
     }
 }
 
@@ -405,7 +410,8 @@ pub fn read_caps<R: Read>(input: R, unit: RadiusUnit) -> Result<CapTable, InputE
     })
 }
 
-/// Query points (unit vectors, normalised once in f64) from CSV with `lon,lat` or `x,y,z`.
+/// Query points from CSV with `lon,lat` (unit vectors) or `x,y,z` (the given non-zero
+/// vectors, not normalised: the query is their exact direction).
 pub fn read_points<R: Read>(input: R) -> Result<Vec<[f64; 3]>, InputError> {
     let mut points = Vec::new();
     for_each_row(input, false, |row| {

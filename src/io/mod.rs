@@ -7,12 +7,14 @@
 //! used everywhere in the output.
 
 mod csv_input;
+mod diagram_input;
 mod json_output;
 mod npy;
 mod npz;
 mod query_output;
 
-pub use csv_input::{read_caps, read_points, CapTable, InputError, Problem};
+pub use csv_input::{read_caps, read_points, CapTable, InputError};
+pub use diagram_input::read_diagram_json;
 pub use json_output::{write_diagram_json, write_summary_json, Summary};
 pub use npy::{read_caps_npy, read_points_npy, write_npy_header};
 pub use npz::write_diagram_npz;
