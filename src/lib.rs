@@ -84,6 +84,7 @@ pub mod diagram;
 mod hilbert;
 mod hull;
 pub mod locate;
+mod parallel;
 mod planes;
 mod predicates;
 mod prefetch;
@@ -180,6 +181,12 @@ pub mod internal {
 
     #[cfg(feature = "cli")]
     pub use crate::cli::reuse_freed_memory;
+
+    /// The binary formats' reading and writing, for the `binary_io` bench.
+    #[cfg(feature = "cli")]
+    pub use crate::io::{
+        read_caps, read_caps_npy, write_diagram_json, write_diagram_npz, write_npy_header,
+    };
 
     /// The caps prepared for construction (the stage both methods share).
     #[derive(Clone, Debug)]
