@@ -10,6 +10,7 @@ pub mod cap;
 pub mod clip;
 pub mod components;
 pub mod diagram;
+pub mod fit;
 mod hilbert;
 pub mod hull;
 pub mod io;
@@ -23,6 +24,7 @@ mod vector;
 
 pub use cap::{Cap, CapError, RadiusUnit};
 pub use diagram::{Diagram, Method};
+pub use fit::{fit_radii, relax, Fit, FitError, FitOptions};
 
 /// Why a diagram could not be built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -15,6 +15,7 @@
 //! - cell areas (steradians) sum to 4 pi.
 
 mod builder;
+mod centroid;
 mod compare;
 mod validate;
 

@@ -1,0 +1,386 @@
+//! The inverse problem: the radii that give every cell a prescribed area (semi-discrete
+//! optimal transport from the uniform measure on the sphere to the centres), and centroidal
+//! diagrams with prescribed areas.
+//!
+//! [`fit_radii`] works on the weights `w_i = -log cos r_i`: adding one constant to every weight
+//! scales every dual point `P_i* = e^{w_i} c_i` by one factor and leaves the diagram as it is
+//! (a gauge), so the radii are reported in the gauge whose smallest radius is
+//! [`FitOptions::min_radius`]. Every iterate is an exact diagram ([`newton`]); the Jacobian of
+//! the areas is read off it in O(n) ([`hessian`]); [`relax`] alternates Lloyd steps with the
+//! fit. `papers/fit.md` derives the Jacobian and states what is and is not guaranteed.
+
+mod hessian;
+mod newton;
+mod relax;
+
+pub use relax::{relax, LloydStep, RelaxOptions, Relaxed};
+
+use crate::cap::{normalise, Cap, RadiusUnit};
+use crate::predicates::{orient4, Sign};
+use crate::Method;
+use newton::{evaluate, max_relative_error, Evaluation, SMALLEST_COSINE};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// How [`fit_radii`] iterates and which gauge it reports.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions {
+    /// Stop when every cell's area is within this relative error of its target.
+    pub tolerance: f64,
+    /// The most Newton steps taken.
+    pub max_iterations: usize,
+    /// The smallest reported radius, in radians, in `[0, pi/2)`: it fixes the gauge.
+    pub min_radius: f64,
+    /// The algorithm that builds each diagram.
+    pub method: Method,
+}
+
+impl Default for FitOptions {
+    fn default() -> FitOptions {
+        FitOptions {
+            tolerance: 1e-9,
+            max_iterations: 50,
+            min_radius: 0.0,
+            method: Method::Hull,
+        }
+    }
+}
+
+/// One Newton iterate of a fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Largest `|area_i - target_i| / target_i` after the step.
+    pub max_relative_error: f64,
+    /// Euclidean norm of `area - target` (steradians) after the step.
+    pub residual_norm: f64,
+    /// The damping factor taken (1 for a full Newton step; 0 for the starting point).
+    pub step: f64,
+    /// Diagrams built for the step (the trials of the backtracking).
+    pub diagrams: usize,
+}
+
+/// Radii found by [`fit_radii`], with the areas they give.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fit {
+    /// Radius of cap `i` in radians, below pi/2; the smallest is [`FitOptions::min_radius`].
+    pub radii: Vec<f64>,
+    /// Area of cell `i` (steradians) in the diagram of the caps with these radii.
+    pub areas: Vec<f64>,
+    /// The targets scaled to sum to 4 pi (steradians).
+    pub targets: Vec<f64>,
+    /// Newton steps taken.
+    pub iterations: usize,
+    /// Largest `|areas[i] - targets[i]| / targets[i]`.
+    pub max_relative_error: f64,
+    /// The starting point, then one entry per Newton step.
+    pub history: Vec<Step>,
+}
+
+/// Why [`fit_radii`] or [`relax`] gave no radii meeting the tolerance. All but `NotConverged`
+/// are decided before any iteration; row numbers are 0-based positions in the input slices.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FitError {
+    #[error("no centres")]
+    NoCentres,
+    #[error("{centres} centres but {targets} targets")]
+    LengthMismatch { centres: usize, targets: usize },
+    #[error("centre {row}: component {component} is not a finite number ({value})")]
+    CentreNotFinite {
+        row: usize,
+        component: usize,
+        value: f64,
+    },
+    #[error("centre {row} is the zero vector")]
+    ZeroCentre { row: usize },
+    #[error("target {row} is not a finite number ({value})")]
+    TargetNotFinite { row: usize, value: f64 },
+    #[error("target {row} is {value}: targets must be positive")]
+    TargetNotPositive { row: usize, value: f64 },
+    #[error(
+        "target {row} is {area} sr once the targets are scaled to sum to 4 pi: a cell is less \
+         than a hemisphere (2 pi sr), so no radii reach it"
+    )]
+    TargetTooLarge { row: usize, area: f64 },
+    #[error("centres {first} and {repeat} are the same point")]
+    DuplicateCentres { first: usize, repeat: usize },
+    #[error(
+        "the centres lie in one closed hemisphere: some cell would have to cover the \
+         opposite pole region, and the areas cannot be prescribed"
+    )]
+    Hemisphere,
+    #[error("{0}")]
+    BadOption(String),
+    #[error(
+        "not converged after {} Newton steps: largest relative area error {}",
+        .best.iterations, .best.max_relative_error
+    )]
+    NotConverged {
+        /// The best radii found, their areas and record.
+        best: Box<Fit>,
+    },
+}
+
+/// The radii that give cell `i` of the diagram of caps `(centres[i], radii[i])` the area
+/// `targets[i] * 4 pi / sum(targets)`, to within `options.tolerance` relative.
+///
+/// Centres are any non-zero vectors (normalised once). Starts from equal radii (the Voronoi
+/// diagram of the centres) and takes damped Newton steps that never empty a cell; the
+/// inputs that cannot be fitted for a reason decided cheaply are refused before the first
+/// step. When the iteration ends without meeting the tolerance, the error carries the best
+/// radii found.
+pub fn fit_radii(
+    centres: &[[f64; 3]],
+    targets: &[f64],
+    options: &FitOptions,
+) -> Result<Fit, FitError> {
+    let problem = Problem::new(centres, Some(targets), options)?;
+    problem.solve(None)
+}
+
+/// A checked fitting problem: unit centres, targets summing to 4 pi, valid options, and the
+/// diagram of equal radii (the start of every cold iteration).
+pub(crate) struct Problem {
+    pub(crate) centres: Vec<[f64; 3]>,
+    pub(crate) targets: Vec<f64>,
+    pub(crate) options: FitOptions,
+}
+
+impl Problem {
+    /// Check everything that can be decided before iterating (see [`FitError`]). `None`
+    /// targets mean equal areas.
+    pub(crate) fn new(
+        centres: &[[f64; 3]],
+        targets: Option<&[f64]>,
+        options: &FitOptions,
+    ) -> Result<Problem, FitError> {
+        check_options(options)?;
+        if centres.is_empty() {
+            return Err(FitError::NoCentres);
+        }
+        let targets = match targets {
+            Some(t) if t.len() != centres.len() => {
+                return Err(FitError::LengthMismatch {
+                    centres: centres.len(),
+                    targets: t.len(),
+                })
+            }
+            Some(t) => scaled_targets(t)?,
+            None => vec![4.0 * PI / centres.len() as f64; centres.len()],
+        };
+        let centres = unit_centres(centres)?;
+        let problem = Problem {
+            centres,
+            targets,
+            options: *options,
+        };
+        problem.check_geometry()?;
+        Ok(problem)
+    }
+
+    /// Duplicates and the hemisphere condition, decided exactly on the Voronoi diagram of the
+    /// centres: they do not all lie in one closed hemisphere exactly when the origin is
+    /// strictly inside their convex hull, that is strictly beneath every facet of it. The
+    /// facets are the diagram's vertices, and around a vertex any three consecutive cells
+    /// span its facet.
+    fn check_geometry(&self) -> Result<(), FitError> {
+        let voronoi = self.cold_start();
+        if let Some(&[repeat, first]) = voronoi.diagram.duplicates().first() {
+            return Err(FitError::DuplicateCentres {
+                first: first as usize,
+                repeat: repeat as usize,
+            });
+        }
+        if self.centres.len() < 4 {
+            return Err(FitError::Hemisphere);
+        }
+        let origin = [0.0, 0.0, 0.0, 1.0];
+        let mut side = None;
+        for i in 0..voronoi.diagram.len() as u32 {
+            let neighbours = voronoi.diagram.neighbors(i);
+            if neighbours.len() < 3 {
+                return Err(FitError::Hemisphere);
+            }
+            let row = voronoi.diagram.plane(i);
+            for k in 0..neighbours.len() {
+                let a = voronoi.diagram.plane(neighbours[k]);
+                let b = voronoi
+                    .diagram
+                    .plane(neighbours[(k + 1) % neighbours.len()]);
+                let sign = orient4(row, a, b, &origin);
+                if sign == Sign::Zero || *side.get_or_insert(sign) != sign {
+                    return Err(FitError::Hemisphere);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The diagram of equal radii, where every distinct centre has a cell.
+    fn cold_start(&self) -> Evaluation {
+        evaluate(
+            &self.centres,
+            &vec![0.0; self.centres.len()],
+            self.options.method,
+        )
+        .expect("bug: equal weights are always representable")
+    }
+
+    /// Run the damped Newton iteration, from `warm` weights when their diagram has every cell
+    /// non-empty, from equal radii otherwise; report the radii in the options' gauge.
+    pub(crate) fn solve(&self, warm: Option<&[f64]>) -> Result<Fit, FitError> {
+        self.solve_with_weights(warm).map(|(fit, _)| fit)
+    }
+
+    /// [`Problem::solve`], also returning the weights reached (for warm starts).
+    pub(crate) fn solve_with_weights(
+        &self,
+        warm: Option<&[f64]>,
+    ) -> Result<(Fit, Vec<f64>), FitError> {
+        let method = self.options.method;
+        let (weights, start) = warm
+            .and_then(|w| {
+                let evaluation = evaluate(&self.centres, w, method)?;
+                evaluation
+                    .areas
+                    .iter()
+                    .all(|&a| a > 0.0)
+                    .then(|| (w.to_vec(), evaluation))
+            })
+            .unwrap_or_else(|| (vec![0.0; self.centres.len()], self.cold_start()));
+        // Iterate a little below the tolerance: the reported areas are those of the caps,
+        // whose cosines are rounded once more from the radii.
+        let outcome = newton::newton(
+            &self.centres,
+            &self.targets,
+            weights,
+            start,
+            0.5 * self.options.tolerance,
+            self.options.max_iterations,
+            method,
+        );
+        let radii = radii_in_gauge(&outcome.weights, self.options.min_radius);
+        let caps: Vec<Cap> = self
+            .centres
+            .iter()
+            .zip(&radii)
+            .map(|(&c, &r)| Cap::from_vector(c, r, RadiusUnit::Radians))
+            .collect::<Result<_, _>>()
+            .expect("bug: the gauge gives radii below pi/2");
+        let diagram = crate::diagram(&caps, method).expect("bug: a fit has centres");
+        let areas: Vec<f64> = (0..diagram.len() as u32)
+            .map(|i| diagram.cell(i).map_or(0.0, |cell| cell.area))
+            .collect();
+        let fit = Fit {
+            max_relative_error: max_relative_error(&areas, &self.targets),
+            radii,
+            areas,
+            targets: self.targets.clone(),
+            iterations: outcome.iterations,
+            history: outcome.history,
+        };
+        if fit.max_relative_error <= self.options.tolerance {
+            Ok((fit, outcome.weights))
+        } else {
+            Err(FitError::NotConverged {
+                best: Box::new(fit),
+            })
+        }
+    }
+}
+
+fn check_options(options: &FitOptions) -> Result<(), FitError> {
+    let bad = |message: String| Err(FitError::BadOption(message));
+    if !(options.tolerance > 0.0 && options.tolerance.is_finite()) {
+        return bad(format!(
+            "tolerance {} must be positive and finite",
+            options.tolerance
+        ));
+    }
+    let r = options.min_radius;
+    if !((0.0..FRAC_PI_2).contains(&r) && r.cos() >= SMALLEST_COSINE.sqrt()) {
+        return bad(format!(
+            "minimum radius {r} rad must be in [0, pi/2) and not within 1e-6 of pi/2"
+        ));
+    }
+    Ok(())
+}
+
+/// The targets scaled to sum to 4 pi, each checked to be finite, positive and, once scaled,
+/// below 2 pi.
+fn scaled_targets(targets: &[f64]) -> Result<Vec<f64>, FitError> {
+    for (row, &value) in targets.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(FitError::TargetNotFinite { row, value });
+        }
+        if value <= 0.0 {
+            return Err(FitError::TargetNotPositive { row, value });
+        }
+    }
+    // Scale by the largest first, so that the sum cannot overflow.
+    let largest = targets.iter().copied().fold(0.0, f64::max);
+    let sum: f64 = targets.iter().map(|t| t / largest).sum();
+    let scale = 4.0 * PI / sum;
+    let scaled: Vec<f64> = targets.iter().map(|t| t / largest * scale).collect();
+    if let Some(row) = scaled.iter().position(|&a| a >= 2.0 * PI) {
+        return Err(FitError::TargetTooLarge {
+            row,
+            area: scaled[row],
+        });
+    }
+    Ok(scaled)
+}
+
+fn unit_centres(centres: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, FitError> {
+    centres
+        .iter()
+        .enumerate()
+        .map(|(row, c)| {
+            if let Some(component) = c.iter().position(|x| !x.is_finite()) {
+                return Err(FitError::CentreNotFinite {
+                    row,
+                    component,
+                    value: c[component],
+                });
+            }
+            normalise(*c).ok_or(FitError::ZeroCentre { row })
+        })
+        .collect()
+}
+
+/// Radii (radians) for weights in any gauge, in the gauge whose smallest radius is
+/// `min_radius`: `cos r_i = cos(min_radius) exp(-(w_i - min w))`. The radius is taken from
+/// `1 - cos r_i`, computed without cancellation, so that small radii keep full precision.
+fn radii_in_gauge(weights: &[f64], min_radius: f64) -> Vec<f64> {
+    let low = weights.iter().copied().fold(f64::INFINITY, f64::min);
+    let half_sine = (0.5 * min_radius).sin();
+    let cosine = min_radius.cos();
+    weights
+        .iter()
+        .map(|&w| {
+            // 1 - cos(r) = (1 - cos(min_radius)) + cos(min_radius) (1 - exp(-(w - low))).
+            let one_minus = 2.0 * half_sine * half_sine - cosine * (low - w).exp_m1();
+            2.0 * (0.5 * one_minus).sqrt().min(1.0).asin()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauge_gives_the_minimum_radius_and_the_weight_differences() {
+        let weights = [0.3, 0.1, 2.0, 0.1];
+        for min_radius in [0.0, 0.01, 1.0] {
+            let radii = radii_in_gauge(&weights, min_radius);
+            let smallest = radii.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!((smallest - min_radius).abs() <= 1e-15);
+            for (r, w) in radii.iter().zip(&weights) {
+                let gauge = -min_radius.cos().ln();
+                assert!((-r.cos().ln() - (w - 0.1 + gauge)).abs() < 1e-13);
+            }
+        }
+        // A tiny weight difference keeps its precision in the radius.
+        let radii = radii_in_gauge(&[0.0, 1e-20], 0.0);
+        assert!((radii[1] - (2e-20f64).sqrt()).abs() < 1e-24);
+    }
+}

@@ -1,0 +1,204 @@
+//! Damped Newton on the weights: the step rule that keeps every cell non-empty, and the
+//! sparse symmetric solve of each step.
+//!
+//! The scheme is the one of Kitagawa, Mérigot and Thibert for semi-discrete optimal transport:
+//! from weights whose cells all have area at least `eps0`, solve `L p = A - nu` (the Jacobian
+//! `dA/dw = L`, a graph Laplacian; one weight held fixed for the gauge), and take the largest
+//! `alpha` in 1, 1/2, 1/4, ... whose diagram keeps every cell at area `eps0` or more and shrinks
+//! the residual `|A - nu|` by the factor `1 - alpha / 2` at least. Each trial is an exact
+//! diagram; a trial with an empty cell is simply rejected.
+
+use super::hessian::{area_jacobian, Laplacian};
+use super::Step;
+use crate::planes::Planes;
+use crate::{diagram_of_planes, Diagram, Method};
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{ColMut, Side};
+
+/// Smallest `cos r` (relative to the smallest cap of the gauge) a trial point may give a cap:
+/// beyond it the radius, which is within 1e-12 of a quarter circle, no longer carries the
+/// weight to useful precision in f64.
+pub(crate) const SMALLEST_COSINE: f64 = 1e-12;
+
+/// How often a step may be halved before the iteration gives up.
+const MAX_HALVINGS: u32 = 40;
+
+/// The diagram of the centres under `weights`, with its cell areas (0 for an empty cell).
+pub(crate) struct Evaluation {
+    pub(crate) diagram: Diagram,
+    pub(crate) areas: Vec<f64>,
+}
+
+/// Build the diagram of unit `centres` with weights `w` (any gauge): the rows are
+/// `(c_i, exp(-(w_i - min w)))`. `None` when the weights spread so far that some cosine falls
+/// below [`SMALLEST_COSINE`].
+pub(crate) fn evaluate(
+    centres: &[[f64; 3]],
+    weights: &[f64],
+    method: Method,
+) -> Option<Evaluation> {
+    let low = weights.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut rows = Vec::with_capacity(centres.len());
+    for (c, &w) in centres.iter().zip(weights) {
+        let t = (low - w).exp();
+        if t.is_nan() || t < SMALLEST_COSINE {
+            return None;
+        }
+        rows.push([c[0], c[1], c[2], t]);
+    }
+    let diagram = diagram_of_planes(Planes::from_rows(rows), method);
+    let areas = (0..diagram.len() as u32)
+        .map(|i| diagram.cell(i).map_or(0.0, |cell| cell.area))
+        .collect();
+    Some(Evaluation { diagram, areas })
+}
+
+/// The iterate and its record.
+pub(crate) struct Outcome {
+    /// The weights with the smallest largest relative error met (gauge: any).
+    pub(crate) weights: Vec<f64>,
+    pub(crate) iterations: usize,
+    pub(crate) history: Vec<Step>,
+}
+
+/// Largest `|A_i - nu_i| / nu_i`.
+pub(crate) fn max_relative_error(areas: &[f64], targets: &[f64]) -> f64 {
+    areas
+        .iter()
+        .zip(targets)
+        .map(|(a, t)| (a - t).abs() / t)
+        .fold(0.0, f64::max)
+}
+
+fn norm(residual: &[f64]) -> f64 {
+    residual.iter().map(|r| r * r).sum::<f64>().sqrt()
+}
+
+/// Damped Newton from `weights`, whose diagram `start` has every cell non-empty, towards the
+/// `targets` (summing to 4 pi), until the largest relative error is at most `tolerance` or
+/// `max_iterations` Newton steps were taken.
+pub(crate) fn newton(
+    centres: &[[f64; 3]],
+    targets: &[f64],
+    mut weights: Vec<f64>,
+    start: Evaluation,
+    tolerance: f64,
+    max_iterations: usize,
+    method: Method,
+) -> Outcome {
+    let smallest = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut current = start;
+    let eps0 = 0.5 * smallest(&current.areas).min(smallest(targets));
+    let mut residual: Vec<f64> = current
+        .areas
+        .iter()
+        .zip(targets)
+        .map(|(a, t)| a - t)
+        .collect();
+    let mut error = max_relative_error(&current.areas, targets);
+    let mut history = vec![Step {
+        max_relative_error: error,
+        residual_norm: norm(&residual),
+        step: 0.0,
+        diagrams: 1,
+    }];
+    let mut best = (error, weights.clone());
+    let mut iterations = 0;
+    while error > tolerance && iterations < max_iterations {
+        let jacobian = area_jacobian(&current.diagram);
+        let Some(direction) = newton_direction(&jacobian, &residual) else {
+            break;
+        };
+        let before = norm(&residual);
+        let mut alpha = 1.0;
+        let mut diagrams = 0;
+        let mut accepted = None;
+        for _ in 0..=MAX_HALVINGS {
+            let trial: Vec<f64> = weights
+                .iter()
+                .zip(&direction)
+                .map(|(w, p)| w + alpha * p)
+                .collect();
+            diagrams += 1;
+            if let Some(evaluation) = evaluate(centres, &trial, method) {
+                let trial_residual: Vec<f64> = evaluation
+                    .areas
+                    .iter()
+                    .zip(targets)
+                    .map(|(a, t)| a - t)
+                    .collect();
+                if smallest(&evaluation.areas) >= eps0
+                    && norm(&trial_residual) <= (1.0 - 0.5 * alpha) * before
+                {
+                    accepted = Some((trial, evaluation, trial_residual));
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        let Some((trial, evaluation, trial_residual)) = accepted else {
+            break;
+        };
+        iterations += 1;
+        weights = trial;
+        current = evaluation;
+        residual = trial_residual;
+        error = max_relative_error(&current.areas, targets);
+        history.push(Step {
+            max_relative_error: error,
+            residual_norm: norm(&residual),
+            step: alpha,
+            diagrams,
+        });
+        if error < best.0 {
+            best = (error, weights.clone());
+        }
+    }
+    Outcome {
+        weights: best.1,
+        iterations,
+        history,
+    }
+}
+
+/// The Newton direction `p` with `L p = -residual` and `p_{n-1} = 0` (the gauge), by a sparse
+/// Cholesky factorisation of `L` without its last row and column, which is positive definite
+/// when the graph of non-empty cells is connected and holds every cell. `None` when the
+/// factorisation fails (a cell without edges).
+pub(crate) fn newton_direction(jacobian: &Laplacian, residual: &[f64]) -> Option<Vec<f64>> {
+    let n = residual.len();
+    if n < 2 {
+        return None;
+    }
+    let m = n - 1;
+    // The lower triangle in compressed columns: column i holds the diagonal, then L's entries
+    // (i, j) for j > i, which the edge list gives in this order.
+    let mut col_ptr = Vec::with_capacity(m + 1);
+    let mut row_idx = Vec::with_capacity(m + jacobian.edges.len());
+    let mut values = Vec::with_capacity(m + jacobian.edges.len());
+    let mut edges = jacobian.edges.iter().peekable();
+    for i in 0..m {
+        col_ptr.push(row_idx.len());
+        row_idx.push(i);
+        values.push(jacobian.diagonal[i]);
+        while let Some(&&(a, b, weight)) = edges.peek() {
+            if a as usize != i {
+                break;
+            }
+            edges.next();
+            if (b as usize) < m {
+                row_idx.push(b as usize);
+                values.push(-weight);
+            }
+        }
+    }
+    col_ptr.push(row_idx.len());
+    let symbolic = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
+    let matrix = SparseColMatRef::new(symbolic.as_ref(), &values);
+    let llt = matrix.sp_cholesky(Side::Lower).ok()?;
+    let mut p: Vec<f64> = residual.iter().map(|r| -r).collect();
+    p[m] = 0.0;
+    llt.solve_in_place(ColMut::from_slice_mut(&mut p[..m]));
+    p.iter().all(|x| x.is_finite()).then_some(p)
+}
