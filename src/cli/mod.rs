@@ -2,6 +2,7 @@
 
 mod check;
 mod explain;
+mod fit;
 mod queries;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -81,6 +82,27 @@ enum Command {
         input: InputArgs,
         #[command(flatten)]
         query: QueryArgs,
+    },
+    /// Radii that give every cell a prescribed area: CSV of the input's columns plus `radius`
+    /// and `area`; exit 0 converged, 1 not converged (best radii written), 2 bad input.
+    Fit {
+        #[command(flatten)]
+        args: fit::FitArgs,
+        /// The column of target areas (positive; scaled to sum to 4 pi).
+        #[arg(long)]
+        target: String,
+    },
+    /// Centroidal diagram with prescribed areas: Lloyd steps alternated with the area fit;
+    /// CSV of the moved centres, their radii and areas.
+    Relax {
+        #[command(flatten)]
+        args: fit::FitArgs,
+        /// The column of target areas (equal areas without it).
+        #[arg(long)]
+        target: Option<String>,
+        /// Lloyd steps.
+        #[arg(long, default_value_t = 50)]
+        iterations: usize,
     },
 }
 
@@ -201,6 +223,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             query,
         } => queries::union(&input, contributions, &query),
         Command::Components { input, query } => queries::components(&input, &query),
+        Command::Fit { args, target } => fit::fit(&args, &target),
+        Command::Relax {
+            args,
+            target,
+            iterations,
+        } => fit::relax_command(&args, target.as_deref(), iterations),
     }
 }
 

@@ -100,7 +100,9 @@ pub enum FitError {
          than a hemisphere (2 pi sr), so no radii reach it"
     )]
     TargetTooLarge { row: usize, area: f64 },
-    #[error("centres {first} and {repeat} are the same point")]
+    /// The same point, or two points so close that rounding their unit vectors to f64 leaves
+    /// one without a cell even with equal radii.
+    #[error("centres {first} and {repeat} are the same point (to within rounding)")]
     DuplicateCentres { first: usize, repeat: usize },
     #[error(
         "the centres lie in one closed hemisphere: some cell would have to cover the \
@@ -187,6 +189,25 @@ impl Problem {
             return Err(FitError::DuplicateCentres {
                 first: first as usize,
                 repeat: repeat as usize,
+            });
+        }
+        // A centre within rounding of another: its unit vector came out a little shorter, its
+        // dual point sank below the hull and its cell is empty even with equal radii.
+        if let Some(repeat) = (0..self.centres.len()).find(|&i| voronoi.areas[i] == 0.0) {
+            let c = self.centres[repeat];
+            let first = (0..self.centres.len())
+                .filter(|&j| j != repeat)
+                .max_by(|&a, &b| {
+                    let dot = |j: usize| {
+                        let d = self.centres[j];
+                        c[0] * d[0] + c[1] * d[1] + c[2] * d[2]
+                    };
+                    dot(a).total_cmp(&dot(b))
+                })
+                .unwrap_or(repeat);
+            return Err(FitError::DuplicateCentres {
+                first: first.min(repeat),
+                repeat: first.max(repeat),
             });
         }
         if self.centres.len() < 4 {

@@ -5,7 +5,10 @@
 //! from weights whose cells all have area at least `eps0`, solve `L p = A - nu` (the Jacobian
 //! `dA/dw = L`, a graph Laplacian; one weight held fixed for the gauge), and take the largest
 //! `alpha` in 1, 1/2, 1/4, ... whose diagram keeps every cell at area `eps0` or more and shrinks
-//! the residual `|A - nu|` by the factor `1 - alpha / 2` at least. Each trial is an exact
+//! the residual `|A - nu|` by the factor `1 - alpha / 2` at least. The residual is measured in
+//! the Euclidean norm and, as an alternative that also passes, in the norm of the relative
+//! errors `(A_i - nu_i) / nu_i`: once the large cells are settled to rounding, the Euclidean
+//! norm no longer sees the progress of tiny cells. Each trial is an exact
 //! diagram; a trial with an empty cell is simply rejected.
 
 use super::hessian::{area_jacobian, Laplacian};
@@ -75,6 +78,16 @@ fn norm(residual: &[f64]) -> f64 {
     residual.iter().map(|r| r * r).sum::<f64>().sqrt()
 }
 
+/// The norm of the relative residuals `(A_i - nu_i) / nu_i`.
+fn relative_norm(residual: &[f64], targets: &[f64]) -> f64 {
+    residual
+        .iter()
+        .zip(targets)
+        .map(|(r, t)| (r / t) * (r / t))
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// Damped Newton from `weights`, whose diagram `start` has every cell non-empty, towards the
 /// `targets` (summing to 4 pi), until the largest relative error is at most `tolerance` or
 /// `max_iterations` Newton steps were taken.
@@ -107,10 +120,14 @@ pub(crate) fn newton(
     let mut iterations = 0;
     while error > tolerance && iterations < max_iterations {
         let jacobian = area_jacobian(&current.diagram);
+        if at_precision_floor(&jacobian, &residual, targets, tolerance) {
+            break;
+        }
         let Some(direction) = newton_direction(&jacobian, &residual) else {
             break;
         };
         let before = norm(&residual);
+        let before_relative = relative_norm(&residual, targets);
         let mut alpha = 1.0;
         let mut diagrams = 0;
         let mut accepted = None;
@@ -128,8 +145,10 @@ pub(crate) fn newton(
                     .zip(targets)
                     .map(|(a, t)| a - t)
                     .collect();
+                let factor = 1.0 - 0.5 * alpha;
                 if smallest(&evaluation.areas) >= eps0
-                    && norm(&trial_residual) <= (1.0 - 0.5 * alpha) * before
+                    && (norm(&trial_residual) <= factor * before
+                        || relative_norm(&trial_residual, targets) <= factor * before_relative)
                 {
                     accepted = Some((trial, evaluation, trial_residual));
                     break;
@@ -160,6 +179,25 @@ pub(crate) fn newton(
         iterations,
         history,
     }
+}
+
+/// Whether every cell is within the tolerance or within the precision that f64 weights can
+/// resolve: a cosine `t_j = exp(-w_j)` carries its weight only to about one ulp, `2^-52`
+/// relative, so cell `i`'s area is only settled to about `2^-52 * 2 dA_i/dw_i` (large for
+/// cells between two nearly coincident centres, whose area turns fast with their weights).
+/// Newton steps past that point only chase rounding.
+fn at_precision_floor(
+    jacobian: &Laplacian,
+    residual: &[f64],
+    targets: &[f64],
+    tolerance: f64,
+) -> bool {
+    const RESOLUTION: f64 = 8.0 * f64::EPSILON;
+    residual
+        .iter()
+        .zip(targets)
+        .zip(&jacobian.diagonal)
+        .all(|((r, t), d)| r.abs() <= tolerance * t || r.abs() <= RESOLUTION * (d + t))
 }
 
 /// The Newton direction `p` with `L p = -residual` and `p_{n-1} = 0` (the gauge), by a sparse

@@ -51,6 +51,8 @@ pub enum InputError {
     },
     #[error("the header has no column `{0}`")]
     MissingColumn(&'static str),
+    #[error("the header has no column `{0}`")]
+    MissingNamedColumn(String),
     #[error("the header has neither `lon,lat` nor `x,y,z` columns")]
     NoCentreColumns,
     #[error("no data rows (only a header, comments or blank lines)")]
@@ -73,6 +75,8 @@ pub enum Problem {
     Cap(CapError),
     #[error("the vector is zero")]
     ZeroVector,
+    #[error("{0} is not a finite positive number")]
+    NotPositive(f64),
 }
 
 /// Where the centre of a row is read from.
@@ -383,6 +387,76 @@ pub fn read_caps<R: Read>(input: R, unit: RadiusUnit) -> Result<CapTable, InputE
         caps,
         extra_columns,
         extra_values,
+    })
+}
+
+/// Sites read from CSV: a centre per row, optionally a positive value per row (an area target),
+/// and every field as text, so that outputs can echo the input.
+#[derive(Clone, Debug)]
+pub struct SiteTable {
+    /// The header's column names, in order.
+    pub columns: Vec<String>,
+    /// Unit centre per data row.
+    pub centres: Vec<[f64; 3]>,
+    /// The value column, when one was asked for.
+    pub values: Option<Vec<f64>>,
+    /// Whether the centres came from `lon,lat` (otherwise from `x,y,z`).
+    pub lon_lat: bool,
+    /// The indices of the centre columns in `columns`.
+    pub centre_columns: Vec<usize>,
+    fields: Vec<Box<str>>,
+}
+
+impl SiteTable {
+    /// Every field of data row `row`, in header order.
+    pub fn fields(&self, row: usize) -> &[Box<str>] {
+        let width = self.columns.len();
+        &self.fields[row * width..(row + 1) * width]
+    }
+}
+
+/// Sites from CSV with `lon,lat` or `x,y,z` and, when `value_column` names one, a column of
+/// finite positive numbers (matched case-insensitively).
+pub fn read_sites<R: Read>(input: R, value_column: Option<&str>) -> Result<SiteTable, InputError> {
+    let mut centres = Vec::new();
+    let mut values = Vec::new();
+    let mut fields = Vec::new();
+    let mut value_index = None;
+    let layout = for_each_row(input, false, |row| {
+        centres.push(row.point()?);
+        if let Some(name) = value_column {
+            let k = match value_index {
+                Some(k) => k,
+                None => {
+                    let k = row
+                        .layout
+                        .names
+                        .iter()
+                        .position(|n| n.eq_ignore_ascii_case(name))
+                        .ok_or_else(|| InputError::MissingNamedColumn(name.to_string()))?;
+                    *value_index.get_or_insert(k)
+                }
+            };
+            let value = row.number(k)?;
+            if !(value.is_finite() && value > 0.0) {
+                return Err(row.error(row.layout.names[k].clone(), Problem::NotPositive(value)));
+            }
+            values.push(value);
+        }
+        fields.extend(row.record.iter().map(|f| String::from_utf8_lossy(f).into()));
+        Ok(())
+    })?;
+    let (lon_lat, centre_columns) = match layout.centre {
+        CentreColumns::LonLat { lon, lat } => (true, vec![lon, lat]),
+        CentreColumns::Vector { xyz } => (false, xyz.to_vec()),
+    };
+    Ok(SiteTable {
+        columns: layout.names,
+        centres,
+        values: value_column.map(|_| values),
+        lon_lat,
+        centre_columns,
+        fields,
     })
 }
 

@@ -10,6 +10,6 @@ mod csv_input;
 mod json_output;
 mod query_output;
 
-pub use csv_input::{read_caps, read_points, CapTable, InputError, Problem};
+pub use csv_input::{read_caps, read_points, read_sites, CapTable, InputError, Problem, SiteTable};
 pub use json_output::{write_diagram_json, write_summary_json, Summary};
 pub use query_output::{write_components_json, write_locate_csv, write_union_json};
