@@ -16,6 +16,7 @@ use super::Step;
 use crate::planes::Planes;
 use crate::{diagram_of_planes, Diagram, Method};
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{ColMut, Side};
 
@@ -118,12 +119,13 @@ pub(crate) fn newton(
     }];
     let mut best = (error, weights.clone());
     let mut iterations = 0;
+    let mut solver = NewtonSolver::default();
     while error > tolerance && iterations < max_iterations {
         let jacobian = area_jacobian(&current.diagram);
         if at_precision_floor(&jacobian, &residual, targets, tolerance) {
             break;
         }
-        let Some(direction) = newton_direction(&jacobian, &residual) else {
+        let Some(direction) = solver.direction(&jacobian, &residual) else {
             break;
         };
         let before = norm(&residual);
@@ -200,43 +202,61 @@ fn at_precision_floor(
         .all(|((r, t), d)| r.abs() <= tolerance * t || r.abs() <= RESOLUTION * (d + t))
 }
 
-/// The Newton direction `p` with `L p = -residual` and `p_{n-1} = 0` (the gauge), by a sparse
+/// Newton directions `p` with `L p = -residual` and `p_{n-1} = 0` (the gauge), by a sparse
 /// Cholesky factorisation of `L` without its last row and column, which is positive definite
-/// when the graph of non-empty cells is connected and holds every cell. `None` when the
-/// factorisation fails (a cell without edges).
-pub(crate) fn newton_direction(jacobian: &Laplacian, residual: &[f64]) -> Option<Vec<f64>> {
-    let n = residual.len();
-    if n < 2 {
-        return None;
-    }
-    let m = n - 1;
-    // The lower triangle in compressed columns: column i holds the diagonal, then L's entries
-    // (i, j) for j > i, which the edge list gives in this order.
-    let mut col_ptr = Vec::with_capacity(m + 1);
-    let mut row_idx = Vec::with_capacity(m + jacobian.edges.len());
-    let mut values = Vec::with_capacity(m + jacobian.edges.len());
-    let mut edges = jacobian.edges.iter().peekable();
-    for i in 0..m {
-        col_ptr.push(row_idx.len());
-        row_idx.push(i);
-        values.push(jacobian.diagonal[i]);
-        while let Some(&&(a, b, weight)) = edges.peek() {
-            if a as usize != i {
-                break;
-            }
-            edges.next();
-            if (b as usize) < m {
-                row_idx.push(b as usize);
-                values.push(-weight);
+/// when the graph of non-empty cells is connected and holds every cell. The fill-reducing
+/// ordering and symbolic factorisation (the larger part of the cost) are kept while the
+/// Delaunay graph stays the same, as it does once the iteration settles.
+#[derive(Default)]
+pub(crate) struct NewtonSolver {
+    pattern: Option<(Vec<usize>, Vec<usize>, SymbolicLlt<usize>)>,
+}
+
+impl NewtonSolver {
+    /// The direction, or `None` when the factorisation fails (a cell without edges).
+    pub(crate) fn direction(&mut self, jacobian: &Laplacian, residual: &[f64]) -> Option<Vec<f64>> {
+        let n = residual.len();
+        if n < 2 {
+            return None;
+        }
+        let m = n - 1;
+        // The lower triangle in compressed columns: column i holds the diagonal, then L's
+        // entries (i, j) for j > i, which the edge list gives in this order.
+        let mut col_ptr = Vec::with_capacity(m + 1);
+        let mut row_idx = Vec::with_capacity(m + jacobian.edges.len());
+        let mut values = Vec::with_capacity(m + jacobian.edges.len());
+        let mut edges = jacobian.edges.iter().peekable();
+        for i in 0..m {
+            col_ptr.push(row_idx.len());
+            row_idx.push(i);
+            values.push(jacobian.diagonal[i]);
+            while let Some(&&(a, b, weight)) = edges.peek() {
+                if a as usize != i {
+                    break;
+                }
+                edges.next();
+                if (b as usize) < m {
+                    row_idx.push(b as usize);
+                    values.push(-weight);
+                }
             }
         }
+        col_ptr.push(row_idx.len());
+        let reuse = matches!(&self.pattern, Some((c, r, _)) if *c == col_ptr && *r == row_idx);
+        if !reuse {
+            let structure =
+                SymbolicSparseColMat::new_checked(m, m, col_ptr.clone(), None, row_idx.clone());
+            let symbolic = SymbolicLlt::try_new(structure.as_ref(), Side::Lower).ok()?;
+            self.pattern = Some((col_ptr, row_idx, symbolic));
+        }
+        let (col_ptr, row_idx, symbolic) = self.pattern.as_ref()?;
+        let structure =
+            SymbolicSparseColMat::new_checked(m, m, col_ptr.clone(), None, row_idx.clone());
+        let matrix = SparseColMatRef::new(structure.as_ref(), &values);
+        let llt = Llt::try_new_with_symbolic(symbolic.clone(), matrix, Side::Lower).ok()?;
+        let mut p: Vec<f64> = residual.iter().map(|r| -r).collect();
+        p[m] = 0.0;
+        llt.solve_in_place(ColMut::from_slice_mut(&mut p[..m]));
+        p.iter().all(|x| x.is_finite()).then_some(p)
     }
-    col_ptr.push(row_idx.len());
-    let symbolic = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
-    let matrix = SparseColMatRef::new(symbolic.as_ref(), &values);
-    let llt = matrix.sp_cholesky(Side::Lower).ok()?;
-    let mut p: Vec<f64> = residual.iter().map(|r| -r).collect();
-    p[m] = 0.0;
-    llt.solve_in_place(ColMut::from_slice_mut(&mut p[..m]));
-    p.iter().all(|x| x.is_finite()).then_some(p)
 }
