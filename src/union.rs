@@ -3,19 +3,19 @@
 //! In cell `i` the union is exactly the part of cap `i` in the cell (the owner has the largest
 //! proximity, and `u` is in the union iff that proximity is at least 1), so the union is the
 //! disjoint union of the pieces `cap_i ∩ cell_i`, and its boundary is made of the arcs of each
-//! circle inside its own cell (MATH.md section 6).
+//! circle inside its own cell (`papers/queries.md`, section 3).
 //!
 //! Circle `i` meets the edge of cell `i` with neighbour `j` only at the crossings of circles
 //! `i` and `j` (on the bisector `L_i = L_j`, and on circle `i` `L_i = 1`). A crossing lies in
 //! the edge iff it is strictly inside neither cap of the generators at the edge's two end
-//! vertices ([`crossing_side`]). Walking the cell boundary counter-clockwise, the boundary
-//! enters cap `i` at a [`Branch::Minus`] crossing and leaves it at a [`Branch::Plus`] crossing
+//! vertices (`crossing_side`). Walking the cell boundary counter-clockwise, the boundary
+//! enters cap `i` at a `Branch::Minus` crossing and leaves it at a `Branch::Plus` crossing
 //! (within one edge the `Minus` one comes first); the circle arcs inside the cell run
 //! counter-clockwise from each `Plus` crossing to the next `Minus` crossing. Tangent circles
 //! (one touching point) change nothing and are skipped; two crossings at one vertex of the
 //! same kind are one event, of opposite kinds the boundary only touches the circle there.
 //! With no crossing at all, the circle lies inside the cell (a full circle), or the cell lies
-//! inside the cap, or they are apart: decided by [`vertex_in_cap`] on the vertices and the
+//! inside the cap, or they are apart: decided by `vertex_in_cap` on the vertices and the
 //! side of the cap's centre. All of these decisions are exact; the crossing points and the
 //! areas are computed in f64.
 //!
@@ -39,17 +39,25 @@ use std::f64::consts::{PI, TAU};
 type V3 = Vector3<f64>;
 
 /// One arc of the union boundary, counter-clockwise around its own cap (the union on its left).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-#[serde(untagged)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(untagged))]
+#[non_exhaustive]
 pub enum Arc {
     /// The part of circle `circle` from `from` to `to`, counter-clockwise around its centre.
     Part {
+        /// The cap whose circle this is.
         circle: u32,
+        /// Where the arc starts (a crossing with another circle; unit vector, rounded).
         from: [f64; 3],
+        /// Where the arc ends (unit vector, rounded).
         to: [f64; 3],
     },
     /// The whole circle `circle` (its cap meets no other cap's cell).
-    Full { circle: u32 },
+    Full {
+        /// The cap whose circle this is.
+        circle: u32,
+    },
 }
 
 impl Arc {
@@ -63,6 +71,7 @@ impl Arc {
 
 /// The boundary of the union of the caps and its area.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct UnionBoundary {
     /// Area of the union in steradians.
     pub area: f64,
@@ -257,6 +266,22 @@ fn fan_triangle(o: &V3, p: &V3, q: &V3) -> f64 {
     let denominator = 1.0 + o.dot(p) + p.dot(q) + q.dot(o);
     2.0 * det.atan2(denominator)
 }
+/// Signed area of the fan from `o` over the part from `p` to `q` of the great circle with
+/// unit normal `n` (the motion runs counter-clockwise around `n`: `n` is on its left).
+///
+/// The single triangle of [`fan_triangle`] needs the short geodesic, which is ill-defined for
+/// nearly opposite `p, q` (numerator and denominator both vanish, so their rounding decides
+/// the angle). The part is then split at its midpoint `normalize((q - p) x n)` (for `p, q` on
+/// the circle at angle `phi` along it, `q - p = 2 sin(phi / 2) (n x mid)`), which is well
+/// conditioned exactly there, and each half is at most a quarter turn or so.
+fn fan_along(o: &V3, p: &V3, q: &V3, n: &V3) -> f64 {
+    if p.dot(q) >= 0.0 {
+        return fan_triangle(o, p, q);
+    }
+    let mid = (q - p).cross(n).normalize();
+    fan_triangle(o, p, &mid) + fan_triangle(o, &mid, q)
+}
+
 /// The crossings of circle `i` with the boundary of its non-empty cell, in boundary order,
 /// with coincidences at vertices resolved (see the module documentation).
 fn events(diagram: &Diagram, i: u32, neighbors: &[u32], corners: &[V3]) -> Vec<Event> {
@@ -363,7 +388,9 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
     let Some(cell) = diagram.cell(i) else {
         return none;
     };
-    if !cap_nonempty(&row) {
+    // A point adds no area and no boundary (its plane touches the sphere in at most one
+    // direction); an empty plane (possible only for rows not built from a `Cap`) adds nothing.
+    if diagram.planes().is_point(i) || !cap_nonempty(&row) {
         return none;
     }
     let full = Piece {
@@ -412,7 +439,7 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             none
         };
     }
-    boundary_piece(diagram, i, &row, &corners, list)
+    boundary_piece(diagram, i, &row, neighbors, &corners, list)
 }
 
 /// The piece when circle `i` crosses the cell boundary: walk it, add up the fan from the
@@ -421,12 +448,15 @@ fn boundary_piece(
     diagram: &Diagram,
     i: u32,
     row: &Row,
+    neighbors: &[u32],
     corners: &[V3],
     mut list: Vec<Event>,
 ) -> Piece {
     let m = corners.len();
     let circle = Circle::of(row);
     let o = circle.axis;
+    // The inward unit normal of the great circle of edge `k`.
+    let edge_normal = |k: usize| v3(bisector_normal(row, diagram.plane(neighbors[k]))).normalize();
     if let Some(first_entry) = list.iter().position(|e| e.branch == Branch::Minus) {
         list.rotate_left(first_entry);
     }
@@ -443,17 +473,17 @@ fn boundary_piece(
         let next = &list[(2 * pair + 2) % list.len()];
         // Along the cell boundary from the entry to the exit.
         if corners.is_empty() || entry.edge == exit.edge && entry.position <= exit.position {
-            area += fan_triangle(&o, &entry.point, &exit.point);
+            area += fan_along(&o, &entry.point, &exit.point, &edge_normal(entry.edge));
         } else {
             let mut edge = entry.edge;
             let mut from = entry.point;
             while edge != exit.edge {
                 let to = corners[(edge + 1) % m];
-                area += fan_triangle(&o, &from, &to);
+                area += fan_along(&o, &from, &to, &edge_normal(edge));
                 from = to;
                 edge = (edge + 1) % m;
             }
-            area += fan_triangle(&o, &from, &exit.point);
+            area += fan_along(&o, &from, &exit.point, &edge_normal(edge));
         }
         // Along the circle from the exit to the next entry: a sector of the cap.
         area += arc_angle(&circle, row, diagram, exit, next) * circle.versine;
@@ -485,7 +515,7 @@ fn boundary_piece(
 ///   centre is strictly nearer to the cap than to `j` ([`compare_proximity`]);
 /// - with different neighbours `j` (exit) and `k` (entry): along the circle the part inside
 ///   cap `k` runs from the entry (`Minus` of `i, k`) to the `Plus` crossing of `i, k`; an
-///   exit strictly inside cap `k` ([`crossing_side`]) therefore comes just after the entry,
+///   exit strictly inside cap `k` (`crossing_side`) therefore comes just after the entry,
 ///   and the arc from it round to the entry is the long one; an exit outside cap `k` comes
 ///   just before the entry.
 fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry: &Event) -> f64 {
@@ -533,6 +563,23 @@ pub fn cap_contributions(diagram: &Diagram) -> Vec<f64> {
 }
 
 /// The boundary of the union of the closed caps, as closed loops of circle arcs, and its area.
+///
+/// ```
+/// use spherical_laguerre::{diagram, union_boundary, Arc, Cap, Method, RadiusUnit};
+///
+/// // Two overlapping caps of 15 degrees on the equator: one loop of two arcs.
+/// let caps = [
+///     Cap::from_lon_lat(0.0, 0.0, 15.0, RadiusUnit::Degrees)?,
+///     Cap::from_lon_lat(20.0, 0.0, 15.0, RadiusUnit::Degrees)?,
+/// ];
+/// let union = union_boundary(&diagram(&caps, Method::Hull)?);
+/// assert_eq!(union.loops.len(), 1);
+/// assert_eq!(union.loops[0].len(), 2);
+/// assert!(matches!(union.loops[0][0], Arc::Part { .. }));
+/// let one_cap = 2.0 * std::f64::consts::PI * (1.0 - 15f64.to_radians().cos());
+/// assert!(union.area > one_cap && union.area < 2.0 * one_cap);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn union_boundary(diagram: &Diagram) -> UnionBoundary {
     let mut area = 0.0;
     let mut arcs: Vec<CellArc> = Vec::new();

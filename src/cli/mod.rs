@@ -3,7 +3,11 @@
 mod check;
 mod explain;
 mod fit;
+mod memory;
 mod queries;
+mod verify;
+
+pub use memory::reuse_freed_memory;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use spherical_laguerre::cap::{Cap, RadiusUnit, EARTH_RADIUS_KM};
@@ -103,6 +107,21 @@ enum Command {
         /// Lloyd steps.
         #[arg(long, default_value_t = 50)]
         iterations: usize,
+    },
+    /// Certify, exactly, that a diagram in slvd's JSON format (from any program) is the
+    /// diagram of the caps; exit 0 when certified, 1 with the first violations.
+    Verify {
+        #[command(flatten)]
+        input: InputArgs,
+        /// The diagram as JSON (the format `slvd diagram` writes); `-` reads standard input.
+        diagram: String,
+        /// Largest distance allowed between a given vertex coordinate and the exact vertex
+        /// (unit vectors, Euclidean).
+        #[arg(long, default_value_t = spherical_laguerre::diagram::DEFAULT_TOLERANCE)]
+        tolerance: f64,
+        /// text: the outcome and the first violations; summary: one JSON object with counts.
+        #[arg(long, value_enum, default_value = "text")]
+        format: verify::VerifyFormat,
     },
 }
 
@@ -229,6 +248,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             target,
             iterations,
         } => fit::relax_command(&args, target.as_deref(), iterations),
+        Command::Verify {
+            input,
+            diagram,
+            tolerance,
+            format,
+        } => verify::run(&input, &diagram, tolerance, format),
     }
 }
 
@@ -248,7 +273,7 @@ fn emit<W: Write>(
 /// Build the diagram of `caps` (at least one) and measure the construction: the exact
 /// fallbacks it caused and its time in seconds, from the caps to the finished diagram.
 pub(crate) fn construct(caps: &[Cap], method: Method) -> (Diagram, ExactCounts, f64) {
-    spherical_laguerre::memory::reuse_freed_memory();
+    reuse_freed_memory();
     let before = exact_counts();
     let start = Instant::now();
     let diagram = diagram_of_planes(Planes::new(caps), method);

@@ -79,38 +79,80 @@ pub struct Fit {
 /// are decided before any iteration; row numbers are 0-based positions in the input slices.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FitError {
+    /// The centre slice is empty.
     #[error("no centres")]
     NoCentres,
+    /// The slices differ in length.
     #[error("{centres} centres but {targets} targets")]
-    LengthMismatch { centres: usize, targets: usize },
+    LengthMismatch {
+        /// Number of centres.
+        centres: usize,
+        /// Number of targets.
+        targets: usize,
+    },
+    /// A centre has a NaN or infinite component.
     #[error("centre {row}: component {component} is not a finite number ({value})")]
     CentreNotFinite {
+        /// The centre's position.
         row: usize,
+        /// Which component (0, 1, 2).
         component: usize,
+        /// Its value.
         value: f64,
     },
+    /// A centre is the zero vector.
     #[error("centre {row} is the zero vector")]
-    ZeroCentre { row: usize },
+    ZeroCentre {
+        /// The centre's position.
+        row: usize,
+    },
+    /// A target is NaN or infinite.
     #[error("target {row} is not a finite number ({value})")]
-    TargetNotFinite { row: usize, value: f64 },
+    TargetNotFinite {
+        /// The target's position.
+        row: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A target is zero or negative.
     #[error("target {row} is {value}: targets must be positive")]
-    TargetNotPositive { row: usize, value: f64 },
+    TargetNotPositive {
+        /// The target's position.
+        row: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A target is half the sphere or more once scaled: no cell is that large.
     #[error(
         "target {row} is {area} sr once the targets are scaled to sum to 4 pi: a cell is less \
          than a hemisphere (2 pi sr), so no radii reach it"
     )]
-    TargetTooLarge { row: usize, area: f64 },
+    TargetTooLarge {
+        /// The target's position.
+        row: usize,
+        /// The scaled target (steradians).
+        area: f64,
+    },
     /// The same point, or two points so close that rounding their unit vectors to f64 leaves
     /// one without a cell even with equal radii.
     #[error("centres {first} and {repeat} are the same point (to within rounding)")]
-    DuplicateCentres { first: usize, repeat: usize },
+    DuplicateCentres {
+        /// The earlier centre.
+        first: usize,
+        /// The later centre.
+        repeat: usize,
+    },
+    /// The centres lie in one closed hemisphere (always so for fewer than four).
     #[error(
         "the centres lie in one closed hemisphere: some cell would have to cover the \
          opposite pole region, and the areas cannot be prescribed"
     )]
     Hemisphere,
+    /// An option is out of range (the message says which).
     #[error("{0}")]
     BadOption(String),
+    /// The iteration ended without meeting the tolerance: out of steps, no acceptable step,
+    /// or every remaining error within the precision of f64 weights.
     #[error(
         "not converged after {} Newton steps: largest relative area error {}",
         .best.iterations, .best.max_relative_error
