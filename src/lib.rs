@@ -81,6 +81,7 @@ pub mod cap;
 mod clip;
 pub mod components;
 pub mod diagram;
+pub mod fit;
 mod hilbert;
 mod hull;
 pub mod locate;
@@ -102,6 +103,7 @@ mod io;
 pub use cap::{Cap, CapError, RadiusUnit, EARTH_RADIUS_KM};
 pub use components::{components, Components};
 pub use diagram::{compare, Cell, Diagram, Difference, Edge, Method, Region, Violation};
+pub use fit::{fit_radii, relax, Fit, FitError, FitOptions};
 pub use locate::Locator;
 pub use union::{cap_contributions, union_boundary, Arc, UnionBoundary};
 

@@ -3,6 +3,7 @@
 mod check;
 mod explain;
 mod gen;
+mod fit;
 mod memory;
 mod queries;
 mod verify;
@@ -106,6 +107,27 @@ enum Command {
         /// Output file, ending in .npy or .csv.
         #[arg(short, long)]
         output: PathBuf,
+    },
+    /// Radii that give every cell a prescribed area: CSV of the input's columns plus `radius`
+    /// and `area`; exit 0 converged, 1 not converged (best radii written), 2 bad input.
+    Fit {
+        #[command(flatten)]
+        args: fit::FitArgs,
+        /// The column of target areas (positive; scaled to sum to 4 pi).
+        #[arg(long)]
+        target: String,
+    },
+    /// Centroidal diagram with prescribed areas: Lloyd steps alternated with the area fit;
+    /// CSV of the moved centres, their radii and areas.
+    Relax {
+        #[command(flatten)]
+        args: fit::FitArgs,
+        /// The column of target areas (equal areas without it).
+        #[arg(long)]
+        target: Option<String>,
+        /// Lloyd steps.
+        #[arg(long, default_value_t = 50)]
+        iterations: usize,
     },
     /// Certify, exactly, that a diagram in slvd's JSON format (from any program) is the
     /// diagram of the caps; exit 0 when certified, 1 with the first violations.
@@ -266,6 +288,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             seed,
             output,
         } => gen::run(case, &n, seed, &output),
+        Command::Fit { args, target } => fit::fit(&args, &target),
+        Command::Relax {
+            args,
+            target,
+            iterations,
+        } => fit::relax_command(&args, target.as_deref(), iterations),
         Command::Verify {
             input,
             diagram,

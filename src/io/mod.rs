@@ -13,7 +13,7 @@ mod npy;
 mod npz;
 mod query_output;
 
-pub use csv_input::{read_caps, read_points, CapTable, InputError};
+pub use csv_input::{read_caps, read_points, read_sites, CapTable, InputError, SiteTable};
 pub use diagram_input::read_diagram_json;
 pub use json_output::{write_diagram_json, write_summary_json, Summary};
 pub use npy::{read_caps_npy, read_points_npy, write_npy_header};
