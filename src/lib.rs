@@ -18,6 +18,7 @@ pub mod memory;
 pub mod planes;
 pub mod predicates;
 mod prefetch;
+pub mod render;
 pub mod union;
 mod vector;
 

@@ -37,7 +37,8 @@ enum Command {
         /// (Algorithm 2, dual convex hull).
         #[arg(long, value_enum, default_value = "clip")]
         method: MethodArg,
-        /// json: the whole diagram; summary: counts, exact fallbacks and construction time.
+        /// json: the whole diagram; summary: counts, exact fallbacks and construction time;
+        /// geojson: cells and Delaunay edges as GeoJSON features (lon/lat).
         #[arg(long, value_enum, default_value = "json")]
         format: Format,
         /// Write to this file instead of standard output.
@@ -72,6 +73,9 @@ enum Command {
         /// Also write the area each cap contributes to the union (cap ∩ its own cell).
         #[arg(long)]
         contributions: bool,
+        /// json: area and arcs; geojson: the union as a (Multi)Polygon feature.
+        #[arg(long, value_enum, default_value = "json")]
+        format: QueryFormat,
         #[command(flatten)]
         query: QueryArgs,
     },
@@ -79,6 +83,9 @@ enum Command {
     Components {
         #[command(flatten)]
         input: InputArgs,
+        /// json: a component number per row; geojson: one MultiPolygon feature per component.
+        #[arg(long, value_enum, default_value = "json")]
+        format: QueryFormat,
         #[command(flatten)]
         query: QueryArgs,
     },
@@ -125,6 +132,14 @@ enum MethodArg {
 enum Format {
     Json,
     Summary,
+    Geojson,
+}
+
+/// Output format of `union` and `components`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum QueryFormat {
+    Json,
+    Geojson,
 }
 
 impl From<MethodArg> for Method {
@@ -177,8 +192,9 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
         } => {
             let table = input.read()?;
             let (diagram, fallbacks, seconds) = construct(&table.caps, method.into());
+            let radius = input.sphere_radius()?;
             write_output(output.as_ref(), |out| {
-                emit(&diagram, format, fallbacks, seconds, out)
+                emit(&diagram, &table, radius, format, fallbacks, seconds, out)
             })?;
             Ok(ExitCode::SUCCESS)
         }
@@ -198,14 +214,21 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
         Command::Union {
             input,
             contributions,
+            format,
             query,
-        } => queries::union(&input, contributions, &query),
-        Command::Components { input, query } => queries::components(&input, &query),
+        } => queries::union(&input, contributions, format, &query),
+        Command::Components {
+            input,
+            format,
+            query,
+        } => queries::components(&input, format, &query),
     }
 }
 
 fn emit<W: Write>(
     diagram: &Diagram,
+    table: &CapTable,
+    sphere_radius_km: f64,
     format: Format,
     fallbacks: ExactCounts,
     seconds: f64,
@@ -214,6 +237,7 @@ fn emit<W: Write>(
     match format {
         Format::Json => io::write_diagram_json(diagram, out),
         Format::Summary => io::write_summary_json(&Summary::new(diagram, fallbacks, seconds), out),
+        Format::Geojson => io::write_diagram_geojson(diagram, table, sphere_radius_km, out),
     }
 }
 

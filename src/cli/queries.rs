@@ -1,6 +1,6 @@
 //! `slvd locate`, `slvd union`, `slvd components`: the queries answered through the diagram.
 
-use super::{read_file, write_output, Failure, InputArgs, QueryArgs};
+use super::{read_file, write_output, Failure, InputArgs, QueryArgs, QueryFormat};
 use spherical_laguerre::io;
 use spherical_laguerre::locate::Locator;
 use spherical_laguerre::{components as comp, diagram, union as uni, Diagram};
@@ -41,24 +41,36 @@ pub(crate) fn locate(
 pub(crate) fn union(
     input: &InputArgs,
     contributions: bool,
+    format: QueryFormat,
     query: &QueryArgs,
 ) -> Result<ExitCode, Failure> {
     let radius = input.sphere_radius()?;
     let diagram = build(input, query)?;
     let boundary = uni::union_boundary(&diagram);
     let shares = contributions.then(|| uni::cap_contributions(&diagram));
-    write_output(query.output.as_ref(), |out| {
-        io::write_union_json(&boundary, radius, shares.as_deref(), out)
+    write_output(query.output.as_ref(), |out| match format {
+        QueryFormat::Json => io::write_union_json(&boundary, radius, shares.as_deref(), out),
+        QueryFormat::Geojson => io::write_union_geojson(&diagram, &boundary, radius, out),
     })?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// Write the connected components of the union of the caps of `input`.
-pub(crate) fn components(input: &InputArgs, query: &QueryArgs) -> Result<ExitCode, Failure> {
+pub(crate) fn components(
+    input: &InputArgs,
+    format: QueryFormat,
+    query: &QueryArgs,
+) -> Result<ExitCode, Failure> {
+    let radius = input.sphere_radius()?;
     let diagram = build(input, query)?;
     let found = comp::components(&diagram);
-    write_output(query.output.as_ref(), |out| {
-        io::write_components_json(&found, out)
+    write_output(query.output.as_ref(), |out| match format {
+        QueryFormat::Json => io::write_components_json(&found, out),
+        QueryFormat::Geojson => {
+            let boundary = uni::union_boundary(&diagram);
+            let shares = uni::cap_contributions(&diagram);
+            io::write_components_geojson(&diagram, &boundary, &found, &shares, radius, out)
+        }
     })?;
     Ok(ExitCode::SUCCESS)
 }

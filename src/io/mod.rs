@@ -7,9 +7,11 @@
 //! used everywhere in the output.
 
 mod csv_input;
+mod geojson;
 mod json_output;
 mod query_output;
 
 pub use csv_input::{read_caps, read_points, CapTable, InputError, Problem};
+pub use geojson::{write_components_geojson, write_diagram_geojson, write_union_geojson};
 pub use json_output::{write_diagram_json, write_summary_json, Summary};
 pub use query_output::{write_components_json, write_locate_csv, write_union_json};
