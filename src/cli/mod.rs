@@ -1,7 +1,9 @@
 //! Argument parsing (clap), input reading, error reporting and the subcommands.
 
 mod check;
+mod demo;
 mod explain;
+mod picture;
 mod queries;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -29,6 +31,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The whole job on the bundled international airports: diagram by both methods,
+    /// union, components, pictures and GeoJSON in DIR, and a report.
+    Demo {
+        /// Folder for the pictures and GeoJSON (created if missing).
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+    },
     /// Build the diagram and write it as JSON (or a one-line summary).
     Diagram {
         #[command(flatten)]
@@ -38,12 +47,15 @@ enum Command {
         #[arg(long, value_enum, default_value = "clip")]
         method: MethodArg,
         /// json: the whole diagram; summary: counts, exact fallbacks and construction time;
-        /// geojson: cells and Delaunay edges as GeoJSON features (lon/lat).
+        /// geojson: cells and Delaunay edges as GeoJSON features (lon/lat); svg, png: a
+        /// picture (png needs -o).
         #[arg(long, value_enum, default_value = "json")]
         format: Format,
         /// Write to this file instead of standard output.
         #[arg(short, long)]
         output: Option<PathBuf>,
+        #[command(flatten)]
+        picture: picture::PictureArgs,
     },
     /// Build with both methods and compare; exit 0 when they agree, 1 when not.
     Check {
@@ -128,11 +140,13 @@ enum MethodArg {
     Hull,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Format {
     Json,
     Summary,
     Geojson,
+    Svg,
+    Png,
 }
 
 /// Output format of `union` and `components`.
@@ -184,12 +198,21 @@ pub fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
+        Command::Demo { out } => demo::run(&out),
         Command::Diagram {
             input,
             method,
             format,
             output,
+            picture,
         } => {
+            if let Format::Svg | Format::Png = format {
+                let settings = picture.picture()?;
+                let table = input.read()?;
+                let (diagram, _, _) = construct(&table.caps, method.into());
+                picture::write(&diagram, &settings, format == Format::Png, output.as_ref())?;
+                return Ok(ExitCode::SUCCESS);
+            }
             let table = input.read()?;
             let (diagram, fallbacks, seconds) = construct(&table.caps, method.into());
             let radius = input.sphere_radius()?;
@@ -238,6 +261,8 @@ fn emit<W: Write>(
         Format::Json => io::write_diagram_json(diagram, out),
         Format::Summary => io::write_summary_json(&Summary::new(diagram, fallbacks, seconds), out),
         Format::Geojson => io::write_diagram_geojson(diagram, table, sphere_radius_km, out),
+        // `run` sends pictures to `picture::write` before any diagram output.
+        Format::Svg | Format::Png => Err(std::io::Error::other("a picture is not a text format")),
     }
 }
 

@@ -215,7 +215,7 @@ fn union_polygons<'a, 'l>(
     contains: impl Fn([f64; 3]) -> bool + 'a,
 ) -> Vec<Polygon> {
     let region = Region {
-        rings: outline::union_rings(diagram, loops),
+        rings: outline::union_rings(diagram, loops, outline::SMALL_STEP),
         contains: Box::new(contains),
     };
     LonLat.polygons(&region)

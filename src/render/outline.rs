@@ -126,8 +126,15 @@ fn circle_frame(row: &Row, p: [f64; 3]) -> ([f64; 3], [f64; 3], f64, f64) {
 }
 
 /// Push the points of the circle of `row` after `from`, counter-clockwise about its centre,
-/// up to (not including) `to`; `to == None` is the whole circle starting at `from`.
-fn push_small_arc(out: &mut Vec<[f64; 3]>, row: &Row, from: [f64; 3], to: Option<[f64; 3]>) {
+/// up to (not including) `to`, at most `step` radians of turn apart; `to == None` is the
+/// whole circle starting at `from`.
+fn push_small_arc(
+    out: &mut Vec<[f64; 3]>,
+    row: &Row,
+    from: [f64; 3],
+    to: Option<[f64; 3]>,
+    step: f64,
+) {
     let (c, e1, h, rho) = circle_frame(row, from);
     let e2 = cross(c, e1);
     let angle = match to {
@@ -141,7 +148,7 @@ fn push_small_arc(out: &mut Vec<[f64; 3]>, row: &Row, from: [f64; 3], to: Option
         }
         None => TAU,
     };
-    let steps = (angle / SMALL_STEP).ceil().max(1.0) as usize;
+    let steps = (angle / step).ceil().max(1.0) as usize;
     for k in 1..steps {
         let t = angle * k as f64 / steps as f64;
         let radial = add(scale(e1, rho * t.cos()), scale(e2, rho * t.sin()));
@@ -150,22 +157,24 @@ fn push_small_arc(out: &mut Vec<[f64; 3]>, row: &Row, from: [f64; 3], to: Option
 }
 
 /// A whole circle of a cap (its plane row) as a closed ring, starting anywhere.
-fn full_circle(row: &Row) -> Vec<[f64; 3]> {
+fn full_circle(row: &Row, step: f64) -> Vec<[f64; 3]> {
     let c = normalise([row[0], row[1], row[2]]).unwrap_or([0.0, 0.0, 1.0]);
     let t = row[3] / (dot([row[0], row[1], row[2]], [row[0], row[1], row[2]])).sqrt();
     let e1 = perpendicular(c);
     let start = normalise(add(scale(c, t), scale(e1, (1.0 - t * t).max(0.0).sqrt()))).unwrap_or(c);
     let mut ring = vec![start];
-    push_small_arc(&mut ring, row, start, None);
+    push_small_arc(&mut ring, row, start, None, step);
     ring
 }
 
 /// The rings of boundary loops of the union: one ring per loop, each arc contributing its
 /// start point and its inner points, so that a ring closes on its first arc's start exactly.
-/// Loops of a cap of radius 0 (a point) bound nothing and are left out.
+/// Loops of a cap of radius 0 (a point) bound nothing and are left out. `step` is the
+/// largest turn between points ([`SMALL_STEP`] for measuring, more for pictures).
 pub(crate) fn union_rings<'l>(
     diagram: &Diagram,
     loops: impl IntoIterator<Item = &'l Vec<Arc>>,
+    step: f64,
 ) -> Vec<Vec<[f64; 3]>> {
     let mut rings = Vec::new();
     for arcs in loops {
@@ -173,14 +182,14 @@ pub(crate) fn union_rings<'l>(
         for (k, arc) in arcs.iter().enumerate() {
             let row = diagram.plane(arc.circle());
             match *arc {
-                Arc::Full { .. } => ring.extend(full_circle(row)),
+                Arc::Full { .. } => ring.extend(full_circle(row, step)),
                 Arc::Part { from, .. } => {
                     let next = match arcs[(k + 1) % arcs.len()] {
                         Arc::Part { from: next, .. } => next,
                         Arc::Full { .. } => from,
                     };
                     ring.push(from);
-                    push_small_arc(&mut ring, row, from, Some(next));
+                    push_small_arc(&mut ring, row, from, Some(next), step);
                 }
             }
         }
@@ -192,9 +201,10 @@ pub(crate) fn union_rings<'l>(
     rings
 }
 
-/// The circle of a cap (its plane row) as a closed path (first point repeated at the end).
-pub(crate) fn circle_path(row: &Row) -> Vec<[f64; 3]> {
-    let mut ring = full_circle(row);
+/// The circle of a cap (its plane row) as a closed path (first point repeated at the end),
+/// at most `step` radians of turn between points.
+pub(crate) fn circle_path(row: &Row, step: f64) -> Vec<[f64; 3]> {
+    let mut ring = full_circle(row, step);
     ring.push(ring[0]);
     ring
 }
@@ -271,7 +281,8 @@ mod tests {
             let cell = diagram.cell(i).unwrap();
             assert_eq!(region.rings.len(), 1);
             let ring = &region.rings[0];
-            let area = ring_area(ring, caps[i as usize].centre()).rem_euclid(4.0 * std::f64::consts::PI);
+            let area =
+                ring_area(ring, caps[i as usize].centre()).rem_euclid(4.0 * std::f64::consts::PI);
             assert!(
                 (area - cell.area).abs() < 1e-12,
                 "{i}: {area} vs {}",
@@ -290,7 +301,8 @@ mod tests {
         let two = caps(&[(0.0, 0.0, 10.0), (180.0, 0.0, 10.0)]);
         let diagram = crate::diagram(&two, crate::Method::Hull).unwrap();
         let region = cell_region(&diagram, 0);
-        let area = ring_area(&region.rings[0], [1.0, 0.0, 0.0]).rem_euclid(4.0 * std::f64::consts::PI);
+        let area =
+            ring_area(&region.rings[0], [1.0, 0.0, 0.0]).rem_euclid(4.0 * std::f64::consts::PI);
         assert!((area - TAU).abs() < 1e-12);
         let one = caps(&[(10.0, 10.0, 10.0)]);
         let diagram = crate::diagram(&one, crate::Method::Clip).unwrap();
@@ -303,7 +315,7 @@ mod tests {
         let caps = caps(&[(0.0, 0.0, 15.0), (20.0, 0.0, 15.0), (90.0, 45.0, 5.0)]);
         let diagram = crate::diagram(&caps, crate::Method::Clip).unwrap();
         let boundary = crate::union::union_boundary(&diagram);
-        let rings = union_rings(&diagram, &boundary.loops);
+        let rings = union_rings(&diagram, &boundary.loops, SMALL_STEP);
         assert_eq!(rings.len(), 2);
         let total: f64 = rings.iter().map(|r| ring_area(r, [0.0, 0.0, -1.0])).sum();
         assert!(((total - boundary.area) / boundary.area).abs() < 3e-7);

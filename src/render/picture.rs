@@ -20,6 +20,8 @@ const PALETTE: [&str; 7] = [
 ];
 const CIRCLE: &str = "#0072B2";
 const DELAUNAY: &str = "#D55E00";
+/// Largest turn between points of a circle in a picture (2 degrees: smooth at any size).
+const CIRCLE_STEP: f64 = 2.0 * std::f64::consts::PI / 180.0;
 const FONT: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
 
 /// Which picture to draw.
@@ -126,13 +128,17 @@ impl<'a> Scene<'a> {
             Vec::new()
         };
         let union = layers.union.then(|| Region {
-            rings: outline::union_rings(diagram, &union_boundary(diagram).loops),
+            rings: outline::union_rings(diagram, &union_boundary(diagram).loops, CIRCLE_STEP),
             contains: Box::new(move |u| locator.in_union(u)),
         });
         let circles = if layers.caps {
+            let mut repeated = vec![false; n as usize];
+            for [k, _] in diagram.duplicates() {
+                repeated[k as usize] = true;
+            }
             (0..n)
-                .filter(|&i| !diagram.duplicates().iter().any(|d| d[0] == i))
-                .map(|i| outline::circle_path(diagram.plane(i)))
+                .filter(|&i| !repeated[i as usize])
+                .map(|i| outline::circle_path(diagram.plane(i), CIRCLE_STEP))
                 .collect()
         } else {
             Vec::new()
@@ -390,7 +396,7 @@ fn legend(svg: &mut String, layers: Layers, x: f64, y: f64, s: f64) {
             ),
         };
         text(svg, x + 2.2 * s, y + 0.35 * s, s, "start", label);
-        x += 2.2 * s + 0.6 * s * label.len() as f64 + 1.5 * s;
+        x += 2.2 * s + 0.55 * s * label.len() as f64 + 1.2 * s;
     }
 }
 

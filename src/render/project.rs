@@ -395,7 +395,7 @@ mod tests {
     fn polar_caps_close_along_the_top_and_bottom_edges() {
         for lat in [90.0, -90.0, 80.0, -85.0] {
             let cap = Cap::from_lon_lat(30.0, lat, 20.0, RadiusUnit::Degrees).unwrap();
-            let ring = outline::circle_path(&cap.plane());
+            let ring = outline::circle_path(&cap.plane(), outline::SMALL_STEP);
             let region = Region {
                 rings: vec![ring[..ring.len() - 1].to_vec()],
                 contains: Box::new(|_| unreachable!()),
@@ -413,7 +413,7 @@ mod tests {
     #[test]
     fn a_cap_across_the_antimeridian_splits_in_two() {
         let cap = Cap::from_lon_lat(179.0, 10.0, 5.0, RadiusUnit::Degrees).unwrap();
-        let ring = outline::circle_path(&cap.plane());
+        let ring = outline::circle_path(&cap.plane(), outline::SMALL_STEP);
         let region = Region {
             rings: vec![ring[..ring.len() - 1].to_vec()],
             contains: Box::new(|_| unreachable!()),
@@ -431,7 +431,7 @@ mod tests {
     fn the_hidden_side_of_a_cap_is_cut_at_the_horizon() {
         let view = Orthographic::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
         let cap = Cap::from_lon_lat(90.0, 0.0, 30.0, RadiusUnit::Degrees).unwrap();
-        let ring = outline::circle_path(&cap.plane());
+        let ring = outline::circle_path(&cap.plane(), outline::SMALL_STEP);
         let region = Region {
             rings: vec![ring[..ring.len() - 1].to_vec()],
             contains: Box::new(|_| unreachable!()),
