@@ -117,7 +117,7 @@ fn demo_writes_what_it_reports() {
         .filter_map(|l| l.trim_start().split("  ").next())
         .filter(|p| p.starts_with(dir.to_str().unwrap()))
         .collect();
-    assert_eq!(written.len(), 6, "{report}");
+    assert_eq!(written.len(), 5, "{report}");
     for path in written {
         assert!(std::fs::metadata(path).unwrap().len() > 1000, "{path}");
     }

@@ -16,8 +16,14 @@ use std::time::Instant;
 /// The bundled data set: one cap of radius 300 km per international airport.
 const AIRPORTS: &str = include_str!("../../data/airports.csv");
 
-/// Run the demo, writing its files into `out` (created if missing).
-pub(crate) fn run(out: &Path) -> Result<ExitCode, Failure> {
+/// Run the demo, writing its files into `out` (created if missing), pictures `width`
+/// pixels wide.
+pub(crate) fn run(out: &Path, width: u32) -> Result<ExitCode, Failure> {
+    if !(200..=20000).contains(&width) {
+        return Err(Failure::Usage(format!(
+            "--size {width}: expected a width from 200 to 20000 pixels"
+        )));
+    }
     let table = io::read_caps(
         AIRPORTS.as_bytes(),
         RadiusUnit::Kilometres {
@@ -106,7 +112,7 @@ pub(crate) fn run(out: &Path) -> Result<ExitCode, Failure> {
     let mut picture = |name: &str, view: View, layers: Layers| -> Result<(), Failure> {
         let settings = Picture {
             view,
-            width: 1400,
+            width,
             centre: None,
             layers,
             title: Some(title.clone()),
@@ -134,12 +140,7 @@ pub(crate) fn run(out: &Path) -> Result<ExitCode, Failure> {
     write_output(Some(&cells), |w| {
         io::write_diagram_geojson(&diagram, &table, EARTH_RADIUS_KM, w)
     })?;
-    let coverage: PathBuf = out.join("airports-union.geojson");
-    write_output(Some(&coverage), |w| {
-        io::write_union_geojson(&diagram, &boundary, EARTH_RADIUS_KM, w)
-    })?;
     written.push(cells);
-    written.push(coverage);
     let _ = writeln!(report, "written:");
     let describe = [
         "front and back hemispheres (as in Sugihara's Figure 6)",
@@ -147,11 +148,15 @@ pub(crate) fn run(out: &Path) -> Result<ExitCode, Failure> {
         "longitude/latitude map",
         "the same as PNG",
         "GeoJSON: cells with the airports' columns and areas, Delaunay edges",
-        "GeoJSON: the union of the caps (the covered area)",
     ];
     for (path, what) in written.iter().zip(describe) {
         let _ = writeln!(report, "  {}  {what}", path.display());
     }
+    let _ = writeln!(
+        report,
+        "the covered area as GeoJSON: slvd union data/airports.csv --radius-unit km \
+         --format geojson -o airports-union.geojson"
+    );
     print(&report)?;
     Ok(if agree {
         ExitCode::SUCCESS

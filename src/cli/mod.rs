@@ -37,6 +37,9 @@ enum Command {
         /// Folder for the pictures and GeoJSON (created if missing).
         #[arg(long, default_value = ".")]
         out: PathBuf,
+        /// Width of the pictures in pixels.
+        #[arg(long, default_value_t = 1400)]
+        size: u32,
     },
     /// Build the diagram and write it as JSON (or a one-line summary).
     Diagram {
@@ -198,7 +201,7 @@ pub fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
-        Command::Demo { out } => demo::run(&out),
+        Command::Demo { out, size } => demo::run(&out, size),
         Command::Diagram {
             input,
             method,
