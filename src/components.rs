@@ -5,9 +5,9 @@
 //! meets exactly the caps containing that direction; every other cap is exactly the cap of its
 //! plane. Among the caps that are not points, joined are:
 //! 1. Laguerre Delaunay neighbours whose caps meet (the paper's rule);
-//! 2. every cap and the owner of its centre, when they meet (MATH.md section 6: this reaches
-//!    caps with an empty cell and caps whose cell lies away from the cap, which rule 1 misses;
-//!    the owner's cap always contains the centre of a non-empty cap);
+//! 2. every cap and the owner of its centre, when they meet (`papers/queries.md`, section 4:
+//!    this reaches caps with an empty cell and caps whose cell lies away from the cap, which
+//!    rule 1 misses; the owner's cap always contains the centre of a non-empty cap);
 //! 3. every duplicate row and the row it repeats.
 //!
 //! Why this is complete: let caps `a` and `b` meet at `x`. Along the great-circle path from
@@ -25,8 +25,8 @@
 //! A point `p` is joined to every point of exactly its direction, and to the non-point owners
 //! among the cells tied at `p` whose caps contain `p`: if any non-point cap contains `p`, the
 //! maximal proximity at `p` is at least 1, and a non-point cell attains it (see
-//! [`Locator::in_union`]). Every decision is exact ([`caps_meet`], [`direction_in_cap`],
-//! [`same_direction`]).
+//! [`Locator::in_union`]). Every decision is exact (`caps_meet`, `direction_in_cap`,
+//! `same_direction`).
 
 use crate::diagram::Diagram;
 use crate::locate::Locator;
@@ -34,7 +34,9 @@ use crate::predicates::{caps_meet, direction_in_cap, same_direction, Sign};
 use rustc_hash::FxHashMap;
 
 /// The components of the union of the caps.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub struct Components {
     /// Number of components.
     pub count: u32,
@@ -81,12 +83,27 @@ impl DisjointSets {
 
 /// The connected components of the union of the closed caps of `diagram`. O(n log n)
 /// expected (one point location per cap, one exact meet test per Delaunay edge).
+///
+/// ```
+/// use spherical_laguerre::{components, diagram, Cap, Method, RadiusUnit};
+///
+/// let deg = RadiusUnit::Degrees;
+/// let caps = [
+///     Cap::from_lon_lat(0.0, 0.0, 10.0, deg)?,
+///     Cap::from_lon_lat(90.0, 0.0, 5.0, deg)?,
+///     Cap::from_lon_lat(15.0, 0.0, 10.0, deg)?, // meets cap 0
+/// ];
+/// let parts = components(&diagram(&caps, Method::Clip)?);
+/// assert_eq!(parts.count, 2);
+/// assert_eq!(parts.component, [0, 1, 0]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn components(diagram: &Diagram) -> Components {
     components_with(diagram, &Locator::new(diagram))
 }
 
 /// [`components`] reusing an existing locator of the same diagram.
-pub fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
+pub(crate) fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
     let n = diagram.len();
     let planes = diagram.planes();
     let mut sets = DisjointSets::new(n);

@@ -23,7 +23,7 @@
 //! `papers/CERTIFICATE.md` proves that these checks imply that the claim is the diagram.
 //! Flat inputs (all dual points in one plane: lunes between two antipodal vertices), a
 //! segment (two hemispheres) and a single distinct cap have their own, simpler checks. Every
-//! check is linear apart from sorting the half-edges (O(n log n)); the walks of step 3 start
+//! check is linear (a sort, only of an unsorted edge list, is O(n log n)); the walks of step 3 start
 //! from a nearby facet (caps in a spatial order), so they are short.
 
 use super::{Diagram, Edge};
@@ -41,8 +41,11 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-9;
 /// At most this many violations are listed; the rest are counted.
 const LISTED: usize = 20;
 
-/// Seed of the spatial order the hidden caps are visited in (speed only).
+/// Seed of the spatial orders (speed only).
 const ORDER_SEED: u64 = 0x5eed_cafe;
+
+/// Claims with at least this many cells are checked in a spatial order first (speed only).
+const SPATIAL_ORDER_FROM: usize = 20_000;
 
 /// A diagram as another program (or this one) claims it: the JSON format of `slvd diagram`
 /// without areas and normals. Cell `i` is empty or lists its vertices counter-clockwise seen
@@ -98,6 +101,7 @@ impl ClaimedDiagram {
         self.nonempty.len()
     }
 
+    /// Whether the claim has no cell.
     pub fn is_empty(&self) -> bool {
         self.nonempty.is_empty()
     }
@@ -116,7 +120,128 @@ impl ClaimedDiagram {
     /// Certify the claim against `caps` (one per cell, in order), accepting vertex
     /// coordinates within `tolerance` of the exact vertices.
     pub fn certify(&self, caps: &[Cap], tolerance: f64) -> Certificate {
-        Checker::new(self, caps, tolerance).run()
+        self.certify_with(caps, tolerance, SPATIAL_ORDER_FROM)
+    }
+
+    /// [`ClaimedDiagram::certify`]; claims of at least `spatial_from` cells are first checked
+    /// renumbered in a spatial order (see [`ClaimedDiagram::in_spatial_order`]), and only when
+    /// that fails again as given, for the messages to name the given numbers.
+    fn certify_with(&self, caps: &[Cap], tolerance: f64, spatial_from: usize) -> Certificate {
+        let planes = Planes::new(caps);
+        let owner: Vec<u32> = (0..planes.len() as u32).map(|k| planes.owner(k)).collect();
+        if self.len() >= spatial_from {
+            if let Some((claim, rows, owner)) = self.in_spatial_order(&planes, &owner) {
+                let certificate =
+                    Checker::new(&claim, Planes::from_rows(rows), owner, tolerance).run();
+                if certificate.is_certified() {
+                    return certificate;
+                }
+            }
+        }
+        Checker::new(self, planes, owner, tolerance).run()
+    }
+
+    /// The same claim with its cells renumbered along a Hilbert curve of the caps' centres and
+    /// its vertices in the order the renumbered cells first meet them, with the rows and the
+    /// owner table renumbered alike: checked in this order, neighbouring cells, their rows and
+    /// their vertices lie near each other in memory, which decides the speed at 10^6 cells.
+    /// The certificate does not depend on the numbering. `None` when an index is out of range,
+    /// an edge's cells are not increasing (renumbering would hide that) or the claim does not
+    /// have one cell per cap.
+    fn in_spatial_order(
+        &self,
+        planes: &Planes,
+        owner: &[u32],
+    ) -> Option<(ClaimedDiagram, Vec<Row>, Vec<u32>)> {
+        let n = self.len();
+        let v = self.vertices.len();
+        let in_range = n == planes.len()
+            && self.cell_vertices.iter().all(|&w| (w as usize) < v)
+            && self.cell_neighbors.iter().all(|&j| (j as usize) < n)
+            && self.edges.iter().all(|e| {
+                e.cells[0] < e.cells[1]
+                    && e.cells.iter().all(|&c| (c as usize) < n)
+                    && e.vertices
+                        .is_none_or(|ends| ends.iter().all(|&w| (w as usize) < v))
+            })
+            && self.duplicates.iter().flatten().all(|&k| (k as usize) < n);
+        if !in_range {
+            return None;
+        }
+        let all: Vec<u32> = (0..n as u32).collect();
+        let order = SpatialOrder::new(planes, &all, ORDER_SEED).generators;
+        let mut new_cell = vec![0u32; n];
+        for (l, &g) in order.iter().enumerate() {
+            new_cell[g as usize] = l as u32;
+        }
+        let mut new_vertex = vec![u32::MAX; v];
+        let mut old_vertex = Vec::with_capacity(v);
+        for &g in &order {
+            for &w in self.vertices_of(g) {
+                if new_vertex[w as usize] == u32::MAX {
+                    new_vertex[w as usize] = old_vertex.len() as u32;
+                    old_vertex.push(w);
+                }
+            }
+        }
+        for w in 0..v as u32 {
+            if new_vertex[w as usize] == u32::MAX {
+                new_vertex[w as usize] = old_vertex.len() as u32;
+                old_vertex.push(w);
+            }
+        }
+        let mut claim = ClaimedDiagram::new(
+            old_vertex
+                .iter()
+                .map(|&w| self.vertices[w as usize])
+                .collect(),
+        );
+        let (mut vertices, mut neighbors) = (Vec::new(), Vec::new());
+        for &g in &order {
+            if !self.nonempty[g as usize] {
+                claim.push_cell(None);
+                continue;
+            }
+            vertices.clear();
+            vertices.extend(self.vertices_of(g).iter().map(|&w| new_vertex[w as usize]));
+            neighbors.clear();
+            neighbors.extend(self.neighbors_of(g).iter().map(|&j| new_cell[j as usize]));
+            claim.push_cell(Some((&vertices, &neighbors)));
+        }
+        claim.set_edges(
+            self.edges
+                .iter()
+                .map(|e| {
+                    let [a, b] = e.cells.map(|c| new_cell[c as usize]);
+                    let ends = e.vertices.map(|ends| ends.map(|w| new_vertex[w as usize]));
+                    // Endpoints run counter-clockwise around the smaller cell, which may now be
+                    // the other one.
+                    if a < b {
+                        Edge {
+                            cells: [a, b],
+                            vertices: ends,
+                        }
+                    } else {
+                        Edge {
+                            cells: [b, a],
+                            vertices: ends.map(|[x, y]| [y, x]),
+                        }
+                    }
+                })
+                .collect(),
+        );
+        claim.set_duplicates(
+            self.duplicates
+                .iter()
+                .map(|pair| pair.map(|k| new_cell[k as usize]))
+                .collect(),
+        );
+        let rows = order.iter().map(|&g| *planes.row(g)).collect();
+        let owner = order
+            .iter()
+            .map(|&g| new_cell[owner[g as usize] as usize])
+            .collect();
+        Some((claim, rows, owner))
     }
 }
 
@@ -141,14 +266,17 @@ impl Diagram {
 }
 
 /// What a certificate checked.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub struct CertifiedCounts {
     /// Input rows.
     pub caps: usize,
     /// Non-empty cells.
     pub cells: usize,
-    /// Vertices and edges of the claim.
+    /// Vertices of the claim.
     pub vertices: usize,
+    /// Edges of the claim.
     pub edges: usize,
     /// Caps without a cell proven hidden by another cap's region (not duplicates).
     pub hidden: usize,
@@ -161,7 +289,9 @@ pub struct CertifiedCounts {
 }
 
 /// What part of the claim a violation concerns.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub enum FlawKind {
     /// Index ranges, list lengths, the number of cells.
     Structure,
@@ -183,8 +313,11 @@ pub enum FlawKind {
 
 /// One way in which the claim is wrong, in words.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Flaw {
+    /// The part of the claim concerned.
     pub kind: FlawKind,
+    /// What is wrong, naming cells, vertices or rows.
     pub message: String,
 }
 
@@ -207,6 +340,7 @@ impl fmt::Display for Flaw {
 /// The outcome of certifying a claim: the counts checked and the first violations.
 #[derive(Clone, Debug)]
 pub struct Certificate {
+    /// What was checked.
     pub counts: CertifiedCounts,
     violations: Vec<Flaw>,
     violation_count: usize,
@@ -244,8 +378,10 @@ enum Shape {
 
 struct Checker<'a> {
     claim: &'a ClaimedDiagram,
-    caps: &'a [Cap],
+    /// The caps' planes, numbered as the claim's cells.
     planes: Planes,
+    /// The row each row repeats (itself unless a duplicate), numbered as the claim's cells.
+    owner: Vec<u32>,
     tolerance: f64,
     counts: CertifiedCounts,
     violations: Vec<Flaw>,
@@ -256,27 +392,37 @@ struct Checker<'a> {
     corners: Vec<(u32, u32)>,
     /// The edges the cells imply, sorted, endpoints counter-clockwise around `cells[0]`.
     implied: Vec<Edge>,
+    /// Buffers for the corners of one vertex.
+    scratch_cells: Vec<u32>,
+    scratch_rows: Vec<Row>,
 }
 
 impl<'a> Checker<'a> {
-    fn new(claim: &'a ClaimedDiagram, caps: &'a [Cap], tolerance: f64) -> Checker<'a> {
+    fn new(
+        claim: &'a ClaimedDiagram,
+        planes: Planes,
+        owner: Vec<u32>,
+        tolerance: f64,
+    ) -> Checker<'a> {
         Checker {
             claim,
-            caps,
-            planes: Planes::new(caps),
-            tolerance,
             counts: CertifiedCounts {
-                caps: caps.len(),
+                caps: planes.len(),
                 vertices: claim.vertices.len(),
                 edges: claim.edges.len(),
                 tolerance,
                 ..CertifiedCounts::default()
             },
+            planes,
+            owner,
+            tolerance,
             violations: Vec::new(),
             violation_count: 0,
             corner_offsets: Vec::new(),
             corners: Vec::new(),
             implied: Vec::new(),
+            scratch_cells: Vec::new(),
+            scratch_rows: Vec::new(),
         }
     }
 
@@ -293,6 +439,11 @@ impl<'a> Checker<'a> {
 
     fn row(&self, i: u32) -> &Row {
         self.planes.row(i)
+    }
+
+    /// Whether row `k` repeats no other row.
+    fn distinct(&self, k: u32) -> bool {
+        self.owner[k as usize] == k
     }
 
     fn run(mut self) -> Certificate {
@@ -340,12 +491,12 @@ impl<'a> Checker<'a> {
     fn check_structure(&mut self) -> Option<Shape> {
         let claim = self.claim;
         let n = claim.len();
-        if n != self.caps.len() {
+        if n != self.planes.len() {
             self.report(
                 FlawKind::Structure,
                 format!(
                     "the diagram has {n} cells but the input has {} caps",
-                    self.caps.len()
+                    self.planes.len()
                 ),
             );
             return None;
@@ -409,7 +560,10 @@ impl<'a> Checker<'a> {
     /// The claimed duplicates are exactly the rows whose plane repeats an earlier row's, and
     /// none of them has a cell.
     fn check_duplicates(&mut self) {
-        let expected = self.planes.duplicates();
+        let expected: Vec<[u32; 2]> = (0..self.owner.len() as u32)
+            .filter(|&k| !self.distinct(k))
+            .map(|k| [k, self.owner[k as usize]])
+            .collect();
         let mut claimed = self.claim.duplicates.clone();
         claimed.sort_unstable();
         let (mut a, mut b) = (0, 0);
@@ -432,7 +586,7 @@ impl<'a> Checker<'a> {
                     a += 1;
                 }
                 (_, Some(c)) => {
-                    let problem = match self.planes.owner(c[0]) {
+                    let problem = match self.owner[c[0] as usize] {
                         owner if owner == c[0] => "it is no duplicate".to_string(),
                         owner => format!("it repeats row {owner}"),
                     };
@@ -525,72 +679,61 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Every edge seen by its two cells, with reversed endpoints; the implied edge list.
+    /// Every edge seen by its two cells, with reversed endpoints; the implied edge list. The
+    /// twin of an edge is found in the neighbour's own short list (neighbours are distinct per
+    /// cell, checked before), so this is linear and reads neighbouring cells only.
     fn check_half_edges(&mut self) {
         let claim = self.claim;
-        // (pair key, cell, index of the edge in the cell)
-        let mut halves: Vec<(u64, u32, u32)> = Vec::with_capacity(claim.cell_neighbors.len());
-        for i in 0..claim.len() as u32 {
-            for (k, &j) in claim.neighbors_of(i).iter().enumerate() {
-                let key = (u64::from(i.min(j)) << 32) | u64::from(i.max(j));
-                halves.push((key, i, k as u32));
-            }
-        }
-        radsort::sort_by_key(&mut halves, |h| h.0);
-        let ends = |i: u32, k: u32| {
+        let ends = |i: u32, k: usize| {
             let vertices = claim.vertices_of(i);
-            let m = vertices.len();
-            [vertices[k as usize], vertices[(k as usize + 1) % m]]
+            [vertices[k], vertices[(k + 1) % vertices.len()]]
         };
-        let mut implied = Vec::with_capacity(halves.len() / 2);
-        for group in halves.chunk_by(|a, b| a.0 == b.0) {
-            let (lo, hi) = ((group[0].0 >> 32) as u32, group[0].0 as u32);
-            match group {
-                [a, b] if a.1 != b.1 => {
-                    let (low, high) = if a.1 == lo { (a, b) } else { (b, a) };
-                    let seen_low = ends(low.1, low.2);
-                    let seen_high = ends(high.1, high.2);
-                    if seen_low == seen_high {
-                        self.report(
-                            FlawKind::Edge,
-                            format!(
-                                "cells {lo} and {hi} both run their common edge from vertex {} \
-                                 to vertex {}: one of them is oriented clockwise (its vertex \
-                                 list is reversed)",
-                                seen_low[0], seen_low[1]
-                            ),
-                        );
-                    } else if seen_low != [seen_high[1], seen_high[0]] {
-                        self.report(
-                            FlawKind::Edge,
-                            format!(
-                                "cells {lo} and {hi} disagree on their common edge: cell {lo} \
-                                 runs it from vertex {} to {}, cell {hi} from {} to {}",
-                                seen_low[0], seen_low[1], seen_high[0], seen_high[1]
-                            ),
-                        );
-                    }
-                    implied.push(Edge {
-                        cells: [lo, hi],
-                        vertices: Some(seen_low),
-                    });
-                }
-                [one] => {
-                    let other = if one.1 == lo { hi } else { lo };
+        let mut implied = Vec::with_capacity(claim.cell_neighbors.len() / 2);
+        let mut own: Vec<Edge> = Vec::new();
+        for i in 0..claim.len() as u32 {
+            own.clear();
+            for (k, &j) in claim.neighbors_of(i).iter().enumerate() {
+                let Some(twin) = claim.neighbors_of(j).iter().position(|&x| x == i) else {
                     self.report(
                         FlawKind::Edge,
                         format!(
-                            "cell {} lists cell {other} as a neighbour, but cell {other} does \
-                             not list cell {}",
-                            one.1, one.1
+                            "cell {i} lists cell {j} as a neighbour, but cell {j} does not list \
+                             cell {i}"
+                        ),
+                    );
+                    continue;
+                };
+                if j < i {
+                    continue;
+                }
+                let (seen_low, seen_high) = (ends(i, k), ends(j, twin));
+                if seen_low == seen_high {
+                    self.report(
+                        FlawKind::Edge,
+                        format!(
+                            "cells {i} and {j} both run their common edge from vertex {} to \
+                             vertex {}: one of them is oriented clockwise (its vertex list is \
+                             reversed)",
+                            seen_low[0], seen_low[1]
+                        ),
+                    );
+                } else if seen_low != [seen_high[1], seen_high[0]] {
+                    self.report(
+                        FlawKind::Edge,
+                        format!(
+                            "cells {i} and {j} disagree on their common edge: cell {i} runs it \
+                             from vertex {} to {}, cell {j} from {} to {}",
+                            seen_low[0], seen_low[1], seen_high[0], seen_high[1]
                         ),
                     );
                 }
-                _ => self.report(
-                    FlawKind::Edge,
-                    format!("cells {lo} and {hi} share {} edges", group.len()),
-                ),
+                own.push(Edge {
+                    cells: [i, j],
+                    vertices: Some(seen_low),
+                });
             }
+            own.sort_unstable_by_key(|e| e.cells);
+            implied.extend_from_slice(&own);
         }
         self.implied = implied;
     }
@@ -598,7 +741,9 @@ impl<'a> Checker<'a> {
     /// The claimed edge list equals the implied one.
     fn check_edge_list(&mut self) {
         let mut claimed = self.claim.edges.clone();
-        claimed.sort_unstable_by_key(|e| e.cells);
+        if !claimed.is_sorted_by_key(|e| e.cells) {
+            claimed.sort_unstable_by_key(|e| e.cells);
+        }
         let implied = std::mem::take(&mut self.implied);
         let (mut a, mut b) = (0, 0);
         while a < claimed.len() || b < implied.len() {
@@ -755,6 +900,13 @@ impl<'a> Checker<'a> {
         self.corners[range].iter().map(|c| c.0)
     }
 
+    /// The rows of the first three corners of vertex `w` (which span its plane, counter-
+    /// clockwise seen from outside once the vertex is checked).
+    fn plane_rows(&self, w: u32) -> [Row; 3] {
+        let first = self.corner_offsets[w as usize] as usize;
+        [0, 1, 2].map(|k| *self.row(self.corners[first + k].0))
+    }
+
     fn corner_list(&self, w: u32) -> String {
         let cells: Vec<String> = self.corner_cells(w).map(|c| c.to_string()).collect();
         cells.join(", ")
@@ -792,7 +944,7 @@ impl<'a> Checker<'a> {
             self.report(FlawKind::Edge, "a diagram of one cell has no edge".into());
         }
         for k in 0..self.claim.len() as u32 {
-            if k != owner && self.planes.owner(k) == k {
+            if k != owner && self.distinct(k) {
                 self.report(
                     FlawKind::Hidden,
                     format!(
@@ -845,7 +997,7 @@ impl<'a> Checker<'a> {
             compare_proximity(&u, &ra, &rb) != Sign::Zero
         });
         for k in 0..self.claim.len() as u32 {
-            if k == a || k == b || self.planes.owner(k) != k {
+            if k == a || k == b || !self.distinct(k) {
                 continue;
             }
             let rk = *self.row(k);
@@ -917,8 +1069,7 @@ impl<'a> Checker<'a> {
             }
         };
         for k in 0..self.claim.len() as u32 {
-            if self.planes.owner(k) == k
-                && orient4(&rows[0], &rows[1], &rows[2], self.row(k)) != Sign::Zero
+            if self.distinct(k) && orient4(&rows[0], &rows[1], &rows[2], self.row(k)) != Sign::Zero
             {
                 self.report(
                     FlawKind::Covering,
@@ -947,7 +1098,7 @@ impl<'a> Checker<'a> {
         self.check_coordinates(0, normal);
         self.check_coordinates(1, normal.map(|x| -x));
         for k in 0..self.claim.len() as u32 {
-            if self.claim.nonempty[k as usize] || self.planes.owner(k) != k {
+            if self.claim.nonempty[k as usize] || !self.distinct(k) {
                 continue;
             }
             let q = *self.row(k);
@@ -1026,8 +1177,25 @@ impl<'a> Checker<'a> {
     /// Vertex `w`: its corners coplanar, a strictly convex polygon counter-clockwise seen from
     /// outside with the reference strictly beneath; its coordinates.
     fn check_facet(&mut self, w: u32, reference: &InteriorReference) {
-        let cells: Vec<u32> = self.corner_cells(w).collect();
-        let rows: Vec<Row> = cells.iter().map(|&i| *self.row(i)).collect();
+        // Reused buffers: this runs once per vertex.
+        let mut cells = std::mem::take(&mut self.scratch_cells);
+        let mut rows = std::mem::take(&mut self.scratch_rows);
+        cells.clear();
+        cells.extend(self.corner_cells(w));
+        rows.clear();
+        rows.extend(cells.iter().map(|&i| *self.row(i)));
+        self.check_facet_rows(w, &cells, &rows, reference);
+        self.scratch_cells = cells;
+        self.scratch_rows = rows;
+    }
+
+    fn check_facet_rows(
+        &mut self,
+        w: u32,
+        cells: &[u32],
+        rows: &[Row],
+        reference: &InteriorReference,
+    ) {
         let m = rows.len();
         // Negative: counter-clockwise seen from outside, with the reference beneath.
         let ccw = |a: usize, b: usize, c: usize| reference.orient(&rows[a], &rows[b], &rows[c]);
@@ -1089,14 +1257,13 @@ impl<'a> Checker<'a> {
     fn check_edge_convex(&mut self, edge: &Edge) {
         let Some([a, b]) = edge.vertices else { return };
         for (from, to) in [(a, b), (b, a)] {
-            let plane: Vec<u32> = self.corner_cells(from).take(3).collect();
+            let [p, q, r] = self.plane_rows(from);
             let Some(x) = self
                 .corner_cells(to)
                 .find(|&c| c != edge.cells[0] && c != edge.cells[1])
             else {
                 return;
             };
-            let [p, q, r] = [plane[0], plane[1], plane[2]].map(|i| *self.row(i));
             match orient4(&p, &q, &r, self.row(x)) {
                 Sign::Positive => {}
                 Sign::Zero => {
@@ -1199,7 +1366,9 @@ impl<'a> Checker<'a> {
     /// Every cap with an empty cell that is no duplicate has its dual point inside or on the
     /// certified polytope: beneath or on the facet whose cone from the reference holds it.
     fn check_hidden(&mut self, reference: &InteriorReference) {
-        let distinct = self.planes.distinct();
+        let distinct: Vec<u32> = (0..self.owner.len() as u32)
+            .filter(|&k| self.distinct(k))
+            .collect();
         let order = SpatialOrder::new(&self.planes, &distinct, ORDER_SEED);
         let facet_count = self.claim.vertices.len();
         let mut last = 0u32;
@@ -1237,8 +1406,7 @@ impl<'a> Checker<'a> {
                 break;
             }
             last = facet;
-            let plane: Vec<u32> = self.corner_cells(facet).take(3).collect();
-            let [p0, p1, p2] = [plane[0], plane[1], plane[2]].map(|i| *self.row(i));
+            let [p0, p1, p2] = self.plane_rows(facet);
             if orient4(&p0, &p1, &p2, &q) == Sign::Negative {
                 self.report(
                     FlawKind::Hidden,
@@ -1260,5 +1428,68 @@ fn endpoints(vertices: Option<[u32; 2]>) -> String {
     match vertices {
         Some([a, b]) => format!("{a} to {b}"),
         None => "none (a full circle)".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cap::RadiusUnit;
+    use crate::Method;
+
+    /// Seeded caps: centres from a simple generator, radii up to `largest` radians.
+    fn caps(seed: u64, n: usize, largest: f64) -> Vec<Cap> {
+        let mut state = seed;
+        let mut next =
+            || (crate::planes::splitmix64(&mut state) >> 11) as f64 / (1u64 << 53) as f64;
+        (0..n)
+            .map(|_| {
+                let centre = [next() - 0.5, next() - 0.5, next() - 0.5];
+                Cap::from_vector(centre, next() * largest, RadiusUnit::Radians).unwrap()
+            })
+            .collect()
+    }
+
+    /// Both numberings give the same verdict and counts, on correct claims and on corrupted
+    /// ones (a moved vertex, a dropped cell, swapped neighbours, a flipped edge list entry).
+    #[test]
+    fn the_spatial_order_changes_no_verdict() {
+        for (seed, largest) in [(1, 0.0), (2, 0.3), (3, 1.4)] {
+            let caps = caps(seed, 500, largest);
+            let diagram = crate::diagram(&caps, Method::Hull).unwrap();
+            let claim = ClaimedDiagram::from(&diagram);
+            let mut corrupted = vec![claim.clone()];
+            let mut moved = claim.clone();
+            moved.vertices[3][1] += 1e-3;
+            corrupted.push(moved);
+            let mut dropped = claim.clone();
+            let first = dropped.nonempty.iter().position(|&b| b).unwrap();
+            dropped.nonempty[first] = false;
+            corrupted.push(dropped);
+            let mut swapped = claim.clone();
+            swapped.cell_neighbors.swap(0, 1);
+            corrupted.push(swapped);
+            let mut reversed = claim.clone();
+            reversed.edges[0].cells.reverse();
+            corrupted.push(reversed);
+            for (k, c) in corrupted.iter().enumerate() {
+                let direct = c.certify_with(&caps, DEFAULT_TOLERANCE, usize::MAX);
+                let spatial = c.certify_with(&caps, DEFAULT_TOLERANCE, 0);
+                assert_eq!(direct.is_certified(), k == 0, "seed {seed}, claim {k}");
+                assert_eq!(spatial.is_certified(), k == 0, "seed {seed}, claim {k}");
+                assert_eq!(direct.counts, spatial.counts);
+                assert_eq!(direct.violations(), spatial.violations());
+                // The spatial run itself (before any fallback) agrees on the verdict.
+                let planes = Planes::new(&caps);
+                let owner: Vec<u32> = (0..caps.len() as u32).map(|i| planes.owner(i)).collect();
+                if let Some((claim, rows, owner)) = c.in_spatial_order(&planes, &owner) {
+                    let alone = Checker::new(&claim, Planes::from_rows(rows), owner, 1e-9).run();
+                    assert_eq!(alone.is_certified(), k == 0, "seed {seed}, claim {k}");
+                    assert_eq!(alone.counts.hidden, direct.counts.hidden);
+                } else {
+                    assert_eq!(k, 4, "only the reversed edge is refused");
+                }
+            }
+        }
     }
 }

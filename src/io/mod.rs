@@ -12,7 +12,7 @@ mod geojson;
 mod json_output;
 mod query_output;
 
-pub use csv_input::{read_caps, read_points, CapTable, InputError, Problem};
+pub use csv_input::{read_caps, read_points, CapTable, InputError};
 pub use diagram_input::read_diagram_json;
 pub use geojson::{write_components_geojson, write_diagram_geojson, write_union_geojson};
 pub use json_output::{write_diagram_json, write_summary_json, Summary};
