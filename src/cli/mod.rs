@@ -1,10 +1,12 @@
 //! Argument parsing (clap), input reading, error reporting and the subcommands.
 
 mod check;
+mod demo;
 mod explain;
 mod gen;
 mod fit;
 mod memory;
+mod picture;
 mod queries;
 mod verify;
 
@@ -39,6 +41,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The whole job on the bundled international airports: diagram by both methods,
+    /// union, components, pictures and GeoJSON in DIR, and a report.
+    Demo {
+        /// Folder for the pictures and GeoJSON (created if missing).
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+        /// Width of the pictures in pixels.
+        #[arg(long, default_value_t = 1400)]
+        size: u32,
+    },
     /// Build the diagram and write it as JSON (or a one-line summary).
     Diagram {
         #[command(flatten)]
@@ -48,12 +60,15 @@ enum Command {
         #[arg(long, value_enum, default_value = "clip")]
         method: MethodArg,
         /// json: the whole diagram; summary: counts, exact fallbacks and construction time;
-        /// npz: the diagram as named NumPy arrays (see the README).
+        /// npz: the diagram as named NumPy arrays (see the README); geojson: cells and Delaunay
+        /// edges as GeoJSON features (lon/lat); svg, png: a picture (png needs -o).
         #[arg(long, value_enum, default_value = "json")]
         format: Format,
         /// Write to this file instead of standard output.
         #[arg(short, long)]
         output: Option<PathBuf>,
+        #[command(flatten)]
+        picture: picture::PictureArgs,
     },
     /// Build with both methods and compare; exit 0 when they agree, 1 when not.
     Check {
@@ -84,6 +99,9 @@ enum Command {
         /// Also write the area each cap contributes to the union (cap ∩ its own cell).
         #[arg(long)]
         contributions: bool,
+        /// json: area and arcs; geojson: the union as a (Multi)Polygon feature.
+        #[arg(long, value_enum, default_value = "json")]
+        format: QueryFormat,
         #[command(flatten)]
         query: QueryArgs,
     },
@@ -91,6 +109,9 @@ enum Command {
     Components {
         #[command(flatten)]
         input: InputArgs,
+        /// json: a component number per row; geojson: one MultiPolygon feature per component.
+        #[arg(long, value_enum, default_value = "json")]
+        format: QueryFormat,
         #[command(flatten)]
         query: QueryArgs,
     },
@@ -185,11 +206,21 @@ enum MethodArg {
     Hull,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Format {
     Json,
     Summary,
     Npz,
+    Geojson,
+    Svg,
+    Png,
+}
+
+/// Output format of `union` and `components`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum QueryFormat {
+    Json,
+    Geojson,
 }
 
 impl From<MethodArg> for Method {
@@ -250,16 +281,26 @@ fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
+        Command::Demo { out, size } => demo::run(&out, size),
         Command::Diagram {
             input,
             method,
             format,
             output,
+            picture,
         } => {
+            if let Format::Svg | Format::Png = format {
+                let settings = picture.picture()?;
+                let table = input.read()?;
+                let (diagram, _, _) = construct(&table.caps, method.into());
+                picture::write(&diagram, &settings, format == Format::Png, output.as_ref())?;
+                return Ok(ExitCode::SUCCESS);
+            }
             let table = input.read()?;
             let (diagram, fallbacks, seconds) = construct(&table.caps, method.into());
+            let radius = input.sphere_radius()?;
             write_output(output.as_ref(), |out| {
-                emit(&diagram, format, fallbacks, seconds, out)
+                emit(&diagram, &table, radius, format, fallbacks, seconds, out)
             })?;
             Ok(ExitCode::SUCCESS)
         }
@@ -279,9 +320,14 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
         Command::Union {
             input,
             contributions,
+            format,
             query,
-        } => queries::union(&input, contributions, &query),
-        Command::Components { input, query } => queries::components(&input, &query),
+        } => queries::union(&input, contributions, format, &query),
+        Command::Components {
+            input,
+            format,
+            query,
+        } => queries::components(&input, format, &query),
         Command::Gen {
             case,
             n,
@@ -305,6 +351,8 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
 
 fn emit<W: Write>(
     diagram: &Diagram,
+    table: &CapTable,
+    sphere_radius_km: f64,
     format: Format,
     fallbacks: ExactCounts,
     seconds: f64,
@@ -314,6 +362,9 @@ fn emit<W: Write>(
         Format::Json => io::write_diagram_json(diagram, out),
         Format::Summary => io::write_summary_json(&Summary::new(diagram, fallbacks, seconds), out),
         Format::Npz => io::write_diagram_npz(diagram, out),
+        Format::Geojson => io::write_diagram_geojson(diagram, table, sphere_radius_km, out),
+        // `run` sends pictures to `picture::write` before any diagram output.
+        Format::Svg | Format::Png => Err(std::io::Error::other("a picture is not a text format")),
     }
 }
 

@@ -8,6 +8,7 @@
 
 mod csv_input;
 mod diagram_input;
+mod geojson;
 mod json_output;
 mod npy;
 mod npz;
@@ -15,6 +16,7 @@ mod query_output;
 
 pub use csv_input::{read_caps, read_points, read_sites, CapTable, InputError, SiteTable};
 pub use diagram_input::read_diagram_json;
+pub use geojson::{write_components_geojson, write_diagram_geojson, write_union_geojson};
 pub use json_output::{write_diagram_json, write_summary_json, Summary};
 pub use npy::{read_caps_npy, read_points_npy, write_npy_header};
 pub use npz::write_diagram_npz;
