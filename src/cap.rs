@@ -44,6 +44,8 @@ pub enum CapError {
     ZeroCentre,
     #[error("latitude {0} is outside [-90, 90] degrees")]
     LatitudeOutOfRange(f64),
+    #[error("longitude {0} is outside [-360, 360] degrees")]
+    LongitudeOutOfRange(f64),
     #[error("radius {0} is negative")]
     NegativeRadius(f64),
     #[error("radius {value} {unit} is not below a quarter circle (90 degrees, pi/2 rad)")]
@@ -231,6 +233,9 @@ pub fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError> {
     if lat.abs() > 90.0 {
         return Err(CapError::LatitudeOutOfRange(lat));
     }
+    if lon.abs() > 360.0 {
+        return Err(CapError::LongitudeOutOfRange(lon));
+    }
     let (sin_lon, cos_lon) = sin_cos_degrees(lon);
     let (sin_lat, cos_lat) = sin_cos_degrees(lat);
     Ok([cos_lat * cos_lon, cos_lat * sin_lon, sin_lat])
@@ -342,6 +347,11 @@ mod tests {
             Cap::from_lon_lat(0.0, 91.0, 1.0, deg),
             Err(CapError::LatitudeOutOfRange(_))
         ));
+        assert!(matches!(
+            Cap::from_lon_lat(360.5, 0.0, 1.0, deg),
+            Err(CapError::LongitudeOutOfRange(_))
+        ));
+        assert!(Cap::from_lon_lat(-360.0, 0.0, 1.0, deg).is_ok());
     }
 
     #[test]

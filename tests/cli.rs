@@ -428,3 +428,88 @@ fn locate_bad_points_name_row_and_column() {
         assert!(stderr(&output).starts_with("slvd: -: row 1 (line 3), column lat"));
     }
 }
+
+/// Malformed files of every kind exit 2 naming the line (and the row and column where there is
+/// one), and leave no output file behind.
+#[test]
+fn strict_input_errors_write_nothing() {
+    let cases: [(&[u8], &str); 11] = [
+        (
+            b"lon,lat,radius,radius\n0,0,1,2\n",
+            "line 1, column radius: the header names this column twice",
+        ),
+        (
+            b"lon,lat,radius\n0,0,1\n0,0,\"1\n",
+            "row 1 (line 3), column radius: the quote opened here is never closed",
+        ),
+        (
+            b"lon,lat,radius\n0,0,\"1\n,2\n",
+            "row 0 (line 2), column radius: the quote opened here",
+        ),
+        (
+            b"lon,lat,radius\n0,0,\"1\"0\n",
+            "row 0 (line 2), column radius: text after the closing quote",
+        ),
+        (b"", "the input is empty"),
+        (
+            b"name,lon,lat,radius\nA,0,0,1\nB\xff,0,0,1\n",
+            "row 1 (line 3), column name: bytes that are not UTF-8",
+        ),
+        (
+            b"lon,lat,radius\n0,0,1\n360.5,0,1\n",
+            "row 1 (line 3), column lon: longitude 360.5 is outside [-360, 360]",
+        ),
+        (
+            b"lon,lat,radius\r\n\r\n0,0,1\r\n0,x,1\r\n",
+            "row 1 (line 4), column lat",
+        ),
+        (
+            b"# c\rlon,lat,radius\r0,0,1\r\r0,x,1\r",
+            "row 1 (line 5), column lat",
+        ),
+        (
+            b"lon,lat,radius\n0,0,1e400\n",
+            "row 0 (line 2), column radius: `1e400` is too large",
+        ),
+        (b"lon,lat,radius\n0,0,1\n0,0\n", "row 1 (line 3): 2 fields"),
+    ];
+    let out = std::env::temp_dir().join(format!("slvd-cli-strict-{}.json", std::process::id()));
+    for (input, expected) in cases {
+        let file = std::env::temp_dir().join(format!("slvd-cli-strict-{}.csv", std::process::id()));
+        std::fs::write(&file, input).unwrap();
+        for command in ["diagram", "union", "components"] {
+            let _ = std::fs::remove_file(&out);
+            let output = Command::new(env!("CARGO_BIN_EXE_slvd"))
+                .args([command, file.to_str().unwrap(), "-o", out.to_str().unwrap()])
+                .output()
+                .unwrap();
+            let message = stderr(&output);
+            assert_eq!(
+                output.status.code(),
+                Some(2),
+                "{command} on {input:?}: {message}"
+            );
+            assert!(
+                message.starts_with(&format!("slvd: {}: ", file.display()))
+                    && message.contains(expected),
+                "{command} on {input:?}: {message}"
+            );
+            assert!(!out.exists(), "{command} on {input:?} wrote an output file");
+        }
+        std::fs::remove_file(&file).unwrap();
+    }
+    for bad in ["0", "-1", "nan", "1e200"] {
+        for command in ["components", "union", "diagram"] {
+            let output = slvd(
+                &[command, "-", "--sphere-radius-km", bad],
+                "lon,lat,radius\n0,0,1\n",
+            );
+            assert_eq!(
+                output.status.code(),
+                Some(2),
+                "{command} --sphere-radius-km {bad}"
+            );
+            assert!(stderr(&output).contains("--sphere-radius-km"));
+        }
+    }
+}

@@ -250,20 +250,23 @@ impl InputArgs {
         })
     }
 
-    /// The validated `--sphere-radius-km` value.
+    /// The validated `--sphere-radius-km` value: positive, and at most 1e150 so that areas
+    /// in km^2 (at most `4 pi R^2`) stay finite.
     fn sphere_radius(&self) -> Result<f64, Failure> {
         let r = self.sphere_radius_km;
-        if r.is_finite() && r > 0.0 {
+        if r.is_finite() && r > 0.0 && r <= 1e150 {
             Ok(r)
         } else {
             Err(Failure::Usage(format!(
-                "--sphere-radius-km {r} must be finite and positive"
+                "--sphere-radius-km {r} must be positive and at most 1e150"
             )))
         }
     }
 
-    /// Read and validate the caps (at least one).
+    /// Read and validate the caps (at least one); the sphere radius is checked whatever the
+    /// unit, so that a wrong value is never silently accepted.
     fn read(&self) -> Result<CapTable, Failure> {
+        self.sphere_radius()?;
         let unit = self.unit()?;
         read_file(&self.input, |reader| io::read_caps(reader, unit))
     }

@@ -10,8 +10,7 @@
 //! the header.
 
 use crate::cap::{lon_lat_to_vector, Cap, CapError, RadiusUnit};
-use csv::{ByteRecord, ReaderBuilder, Trim};
-use std::io::{BufRead, BufReader, Read};
+use std::io::Read;
 
 /// Caps read from CSV, in data-row order, with the columns that were not used.
 #[derive(Clone, Debug)]
@@ -40,8 +39,18 @@ pub enum InputError {
     /// The input could not be opened or read (the message says which).
     #[error("{0}")]
     Read(String),
-    #[error("line {line}: malformed CSV: {message}")]
-    Malformed { line: u64, message: String },
+    /// A CSV syntax error or a bad header; `row` is `None` on the header line.
+    #[error("{}line {line}{}, column {column}: {message}", row.map_or(String::new(), |r| format!("row {r} (")), if row.is_some() { ")" } else { "" })]
+    Malformed {
+        row: Option<u64>,
+        line: u64,
+        column: String,
+        message: String,
+    },
+    #[error("the input is empty (no header line)")]
+    EmptyFile,
+    #[error("no header line (only comments or blank lines)")]
+    NoHeader,
     #[error("row {row} (line {line}): {fields} fields where the header has {expected}")]
     Ragged {
         row: u64,
@@ -69,10 +78,27 @@ pub enum InputError {
 pub enum Problem {
     #[error("`{0}` is not a number")]
     NotANumber(String),
+    #[error("`{0}` is too large for a 64-bit float")]
+    TooLarge(String),
     #[error("{0}")]
     Cap(CapError),
     #[error("the vector is zero")]
     ZeroVector,
+}
+
+/// `text` for a message: as it is up to 40 characters, otherwise its start and its length.
+fn shortened(text: &str) -> String {
+    if text.chars().count() <= 40 {
+        return text.to_string();
+    }
+    let start: String = text.chars().take(24).collect();
+    format!("{start}... ({} characters)", text.chars().count())
+}
+
+/// Whether `text` (a number Rust parses) spells infinity rather than overflowing to it.
+fn names_infinity(text: &str) -> bool {
+    let t = text.trim_start_matches(['+', '-']);
+    t.eq_ignore_ascii_case("inf") || t.eq_ignore_ascii_case("infinity")
 }
 
 /// Where the centre of a row is read from.
@@ -139,7 +165,8 @@ impl Layout {
                 CentreColumns::LonLat { lon, .. },
                 CapError::NotFinite {
                     what: "longitude", ..
-                },
+                }
+                | CapError::LongitudeOutOfRange(_),
             ) => name(*lon),
             (CentreColumns::LonLat { lat, .. }, _) => name(*lat),
             (CentreColumns::Vector { xyz }, CapError::NotFinite { what, .. }) => {
@@ -154,7 +181,7 @@ impl Layout {
 /// One data row being read: its numbers and where it is.
 struct RowReader<'a> {
     layout: &'a Layout,
-    record: &'a ByteRecord,
+    record: &'a Records<'a>,
     row: u64,
     line: u64,
 }
@@ -170,14 +197,15 @@ impl RowReader<'_> {
     }
 
     fn number(&self, column: usize) -> Result<f64, InputError> {
-        let field = &self.record[column];
-        std::str::from_utf8(field)
-            .ok()
-            .and_then(|text| text.parse::<f64>().ok())
-            .ok_or_else(|| {
-                let text = String::from_utf8_lossy(field).into_owned();
-                self.error(self.layout.names[column].clone(), Problem::NotANumber(text))
-            })
+        let text = self.record.field(column);
+        let name = || self.layout.names[column].clone();
+        match text.parse::<f64>() {
+            Err(_) => Err(self.error(name(), Problem::NotANumber(shortened(text)))),
+            Ok(value) if value.is_infinite() && !names_infinity(text) => {
+                Err(self.error(name(), Problem::TooLarge(shortened(text))))
+            }
+            Ok(value) => Ok(value),
+        }
     }
 
     fn cap_error(&self, error: CapError) -> InputError {
@@ -231,112 +259,264 @@ impl RowReader<'_> {
     }
 }
 
-/// The input without its comment and blank lines, remembering the file line of every line it
-/// passes on (so that the CSV reader's line numbers can be mapped back to the file's). Lines
-/// inside a quoted field that spans lines are always passed on.
-struct LineFilter<R> {
-    inner: BufReader<R>,
-    line: Vec<u8>,
-    position: usize,
-    file_line: u64,
-    /// `kept[k]` is the file line (1-based) of the `k`-th line passed on.
-    kept: Vec<u64>,
-    in_quotes: bool,
+/// A syntax error of the CSV text: the file line, the 0-based field and what is wrong.
+struct SyntaxError {
+    line: u64,
+    field: usize,
+    message: String,
 }
 
-impl<R: Read> LineFilter<R> {
-    fn new(input: R) -> LineFilter<R> {
-        LineFilter {
-            inner: BufReader::with_capacity(1 << 16, input),
-            line: Vec::new(),
+/// A strict CSV reader over the whole input (RFC 4180 with surrounding spaces trimmed).
+///
+/// Lines end in `\n`, `\r\n` or a lone `\r`, and every one of them counts as a file line.
+/// Lines that are blank or whose first non-space byte is `#` are skipped between records. A
+/// field is either unquoted (no `"` inside) or wholly quoted (`""` is a quote; it may span
+/// lines); after a closing quote only spaces may come before the next `,` or the line end.
+/// Every field and every skipped comment must be UTF-8.
+struct Records<'a> {
+    data: &'a [u8],
+    position: usize,
+    line: u64,
+    /// The fields of the current record: their text, one after the other, and their ends.
+    text: String,
+    ends: Vec<usize>,
+    /// The file line where the current record starts.
+    record_line: u64,
+}
+
+fn is_space(b: u8) -> bool {
+    b == b' ' || b == b'\t'
+}
+
+impl<'a> Records<'a> {
+    fn new(data: &'a [u8]) -> Records<'a> {
+        Records {
+            data,
             position: 0,
-            file_line: 0,
-            kept: Vec::new(),
-            in_quotes: false,
+            line: 1,
+            text: String::new(),
+            ends: Vec::new(),
+            record_line: 0,
         }
     }
-}
 
-impl<R> LineFilter<R> {
-    /// The file line of line `line` (1-based) of the filtered text.
-    fn original_line(&self, line: u64) -> u64 {
-        let index = line.saturating_sub(1) as usize;
-        self.kept.get(index).copied().unwrap_or(self.file_line)
+    fn peek(&self) -> Option<u8> {
+        self.data.get(self.position).copied()
     }
-}
 
-impl<R: Read> Read for LineFilter<R> {
-    fn read(&mut self, buffer: &mut [u8]) -> std::io::Result<usize> {
-        while self.position == self.line.len() {
-            self.line.clear();
-            self.position = 0;
-            if self.inner.read_until(b'\n', &mut self.line)? == 0 {
-                return Ok(0);
-            }
-            self.file_line += 1;
-            if !self.in_quotes {
-                let text = self.line.trim_ascii();
-                if text.is_empty() || text.starts_with(b"#") {
-                    self.line.clear();
-                    continue;
+    /// Consume a line end at the current position, if there is one.
+    fn line_end(&mut self) -> bool {
+        match self.peek() {
+            Some(b'\n') => self.position += 1,
+            Some(b'\r') => {
+                self.position += 1;
+                if self.peek() == Some(b'\n') {
+                    self.position += 1;
                 }
             }
-            self.kept.push(self.file_line);
-            let quotes = self.line.iter().filter(|&&b| b == b'"').count();
-            self.in_quotes ^= quotes % 2 == 1;
+            _ => return false,
         }
-        let count = buffer.len().min(self.line.len() - self.position);
-        buffer[..count].copy_from_slice(&self.line[self.position..self.position + count]);
-        self.position += count;
-        Ok(count)
+        self.line += 1;
+        true
+    }
+
+    /// Skip blank and comment lines; `false` at the end of the input.
+    fn skip_ignored_lines(&mut self) -> Result<bool, SyntaxError> {
+        loop {
+            let start = self.position;
+            while self.peek().is_some_and(is_space) {
+                self.position += 1;
+            }
+            match self.peek() {
+                None => return Ok(false),
+                Some(b'#') => {
+                    while !matches!(self.peek(), None | Some(b'\n' | b'\r')) {
+                        self.position += 1;
+                    }
+                    if std::str::from_utf8(&self.data[start..self.position]).is_err() {
+                        return Err(SyntaxError {
+                            line: self.line,
+                            field: 0,
+                            message: "a comment line with bytes that are not UTF-8".into(),
+                        });
+                    }
+                    self.line_end();
+                }
+                Some(b'\n' | b'\r') => {
+                    self.line_end();
+                }
+                Some(_) => {
+                    self.position = start;
+                    return Ok(true);
+                }
+            }
+        }
+    }
+
+    /// Read the next record into `text` / `ends`; `false` at the end of the input.
+    fn next(&mut self) -> Result<bool, SyntaxError> {
+        self.text.clear();
+        self.ends.clear();
+        if !self.skip_ignored_lines()? {
+            return Ok(false);
+        }
+        self.record_line = self.line;
+        let mut field = Vec::new();
+        loop {
+            field.clear();
+            let index = self.ends.len();
+            let error = |line: u64, message: &str| SyntaxError {
+                line,
+                field: index,
+                message: message.into(),
+            };
+            while self.peek().is_some_and(is_space) {
+                self.position += 1;
+            }
+            if self.peek() == Some(b'"') {
+                let opened = self.line;
+                self.position += 1;
+                loop {
+                    match self.peek() {
+                        None => return Err(error(opened, "the quote opened here is never closed")),
+                        Some(b'"') if self.data.get(self.position + 1) == Some(&b'"') => {
+                            field.push(b'"');
+                            self.position += 2;
+                        }
+                        Some(b'"') => {
+                            self.position += 1;
+                            break;
+                        }
+                        Some(b'\n' | b'\r') => {
+                            let start = self.position;
+                            self.line_end();
+                            field.extend_from_slice(&self.data[start..self.position]);
+                        }
+                        Some(b) => {
+                            field.push(b);
+                            self.position += 1;
+                        }
+                    }
+                }
+                while self.peek().is_some_and(is_space) {
+                    self.position += 1;
+                }
+                if !matches!(self.peek(), None | Some(b',' | b'\n' | b'\r')) {
+                    return Err(error(self.line, "text after the closing quote of a field"));
+                }
+            } else {
+                while let Some(b) = self.peek() {
+                    match b {
+                        b',' | b'\n' | b'\r' => break,
+                        b'"' => {
+                            return Err(error(
+                                self.line,
+                                "a quote inside an unquoted field (quote the whole field)",
+                            ))
+                        }
+                        _ => {
+                            field.push(b);
+                            self.position += 1;
+                        }
+                    }
+                }
+                while field.last().is_some_and(|&b| is_space(b)) {
+                    field.pop();
+                }
+            }
+            match std::str::from_utf8(&field) {
+                Ok(text) => self.text.push_str(text),
+                Err(_) => return Err(error(self.line, "bytes that are not UTF-8")),
+            }
+            self.ends.push(self.text.len());
+            if self.peek() == Some(b',') {
+                self.position += 1;
+                continue;
+            }
+            self.line_end();
+            return Ok(true);
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    fn field(&self, k: usize) -> &str {
+        let start = if k == 0 { 0 } else { self.ends[k - 1] };
+        &self.text[start..self.ends[k]]
     }
 }
 
 /// Read every data row of `input`, calling `each` with the resolved layout and the row.
 fn for_each_row<R: Read>(
-    input: R,
+    mut input: R,
     needs_radius: bool,
     mut each: impl FnMut(&RowReader<'_>) -> Result<(), InputError>,
 ) -> Result<Layout, InputError> {
-    let mut reader = ReaderBuilder::new()
-        .trim(Trim::All)
-        .flexible(true)
-        .has_headers(true)
-        .from_reader(LineFilter::new(input));
-    let header = match reader.byte_headers() {
-        Ok(header) => header,
-        Err(error) => return Err(csv_error(error, reader.get_ref())),
-    };
-    if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
-        return Err(InputError::NoCentreColumns);
+    let mut data = Vec::new();
+    input
+        .read_to_end(&mut data)
+        .map_err(|e| InputError::Read(format!("cannot read: {e}")))?;
+    if data.is_empty() {
+        return Err(InputError::EmptyFile);
     }
-    let names = header
-        .iter()
-        .map(|name| String::from_utf8_lossy(name).into_owned())
+    let mut records = Records::new(&data);
+    let header_error = |e: SyntaxError| InputError::Malformed {
+        row: None,
+        line: e.line,
+        column: format!("{}", e.field + 1),
+        message: e.message,
+    };
+    if !records.next().map_err(header_error)? {
+        return Err(InputError::NoHeader);
+    }
+    let header_line = records.record_line;
+    let names: Vec<String> = (0..records.len())
+        .map(|k| records.field(k).to_string())
         .collect();
+    for (k, name) in names.iter().enumerate() {
+        if let Some(first) = names[..k].iter().position(|n| n.eq_ignore_ascii_case(name)) {
+            return Err(InputError::Malformed {
+                row: None,
+                line: header_line,
+                column: name.clone(),
+                message: format!(
+                    "the header names this column twice (fields {} and {}): which one is meant?",
+                    first + 1,
+                    k + 1
+                ),
+            });
+        }
+    }
     let layout = Layout::new(names, needs_radius)?;
-    let mut record = ByteRecord::new();
     let mut row = 0u64;
     loop {
-        match reader.read_byte_record(&mut record) {
-            Ok(true) => {}
-            Ok(false) => break,
-            Err(error) => return Err(csv_error(error, reader.get_ref())),
+        let more = records.next().map_err(|e| InputError::Malformed {
+            row: Some(row),
+            line: e.line,
+            column: layout
+                .names
+                .get(e.field)
+                .cloned()
+                .unwrap_or_else(|| format!("{}", e.field + 1)),
+            message: e.message,
+        })?;
+        if !more {
+            break;
         }
-        let line = reader
-            .get_ref()
-            .original_line(record.position().map_or(0, |p| p.line()));
-        if record.len() != layout.names.len() {
+        let line = records.record_line;
+        if records.len() != layout.names.len() {
             return Err(InputError::Ragged {
                 row,
                 line,
-                fields: record.len(),
+                fields: records.len(),
                 expected: layout.names.len(),
             });
         }
         each(&RowReader {
             layout: &layout,
-            record: &record,
+            record: &records,
             row,
             line,
         })?;
@@ -348,30 +528,15 @@ fn for_each_row<R: Read>(
     Ok(layout)
 }
 
-fn csv_error<R>(error: csv::Error, filter: &LineFilter<R>) -> InputError {
-    let line = filter.original_line(error.position().map_or(0, |p| p.line()));
-    match error.into_kind() {
-        csv::ErrorKind::Io(e) => InputError::Read(format!("cannot read: {e}")),
-        csv::ErrorKind::Utf8 { err, .. } => InputError::Malformed {
-            line,
-            message: err.to_string(),
-        },
-        other => InputError::Malformed {
-            line,
-            message: format!("{other:?}"),
-        },
-    }
-}
-
 /// Caps from CSV with a `radius` column in `unit`.
 pub fn read_caps<R: Read>(input: R, unit: RadiusUnit) -> Result<CapTable, InputError> {
     let mut caps = Vec::new();
     let mut extra_values = Vec::new();
     let layout = for_each_row(input, true, |row| {
         caps.push(row.cap(unit)?);
-        for (k, field) in row.record.iter().enumerate() {
+        for k in 0..row.record.len() {
             if !row.layout.used(k) {
-                extra_values.push(String::from_utf8_lossy(field).into());
+                extra_values.push(row.record.field(k).into());
             }
         }
         Ok(())
@@ -469,7 +634,8 @@ mod tests {
     #[test]
     fn structural_errors() {
         assert!(matches!(caps("lon,lat,radius\n"), Err(InputError::Empty)));
-        assert!(matches!(caps(""), Err(InputError::NoCentreColumns)));
+        assert!(matches!(caps(""), Err(InputError::EmptyFile)));
+        assert!(matches!(caps("# only\n\n"), Err(InputError::NoHeader)));
         assert!(matches!(
             caps("lon,lat\n0,0\n"),
             Err(InputError::MissingColumn("radius"))
@@ -500,5 +666,68 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    /// A malformed-CSV error as `(row, line, column, message)`.
+    fn malformed(text: &[u8]) -> (Option<u64>, u64, String, String) {
+        match read_caps(text, DEG) {
+            Err(InputError::Malformed {
+                row,
+                line,
+                column,
+                message,
+            }) => (row, line, column, message),
+            other => panic!("expected a malformed-CSV error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn strict_syntax() {
+        let (row, line, column, message) = malformed(b"lon,lat,radius\n0,0,1\n0,0,\"1\n");
+        assert_eq!((row, line, column.as_str()), (Some(1), 3, "radius"));
+        assert!(message.contains("never closed"), "{message}");
+        let (row, line, column, message) = malformed(b"lon,lat,radius\n0,0,\"1\"0\n");
+        assert_eq!((row, line, column.as_str()), (Some(0), 2, "radius"));
+        assert!(message.contains("after the closing quote"), "{message}");
+        let (_, _, column, message) = malformed(b"lon,lat,radius\n0,0,1\"\n");
+        assert_eq!(column, "radius");
+        assert!(message.contains("quote inside"), "{message}");
+        let (row, line, column, message) = malformed(b"lon,radius,lat,Radius\n0,0,1,2\n");
+        assert_eq!((row, line, column.as_str()), (None, 1, "Radius"));
+        assert!(message.contains("twice (fields 2 and 4)"), "{message}");
+        let (row, line, column, message) = malformed(b"name,lon,lat,radius\n\xff,0,0,1\n");
+        assert_eq!((row, line, column.as_str()), (Some(0), 2, "name"));
+        assert!(message.contains("UTF-8"), "{message}");
+        let (row, line, _, _) = malformed(b"lon,lat,radius\n# caf\xe9\n0,0,1\n");
+        assert_eq!((row, line), (Some(0), 2));
+        let (_, _, column, problem) = row_error("lon,lat,radius\n400,0,1\n");
+        assert_eq!(column, "lon");
+        assert_eq!(problem, Problem::Cap(CapError::LongitudeOutOfRange(400.0)));
+        let long = format!("lon,lat,radius\n0,0,{}\n", "9".repeat(100_000));
+        let (_, _, column, problem) = row_error(&long);
+        assert_eq!(column, "radius");
+        assert!(
+            matches!(&problem, Problem::TooLarge(text) if text.contains("(100000 characters)"))
+        );
+        assert!(matches!(
+            row_error("lon,lat,radius\n0,0,inf\n").3,
+            Problem::Cap(_)
+        ));
+        // Quoted fields with commas, quotes and line breaks are read as written.
+        let table = caps("name,lon,lat,radius\n \"a, \"\"b\"\"\r\nc\" ,0,0,1\n").unwrap();
+        assert_eq!(&*table.extra(0)[0], "a, \"b\"\r\nc");
+    }
+
+    /// CRLF and CR-only files count lines like LF files, skip comments and blank lines alike.
+    #[test]
+    fn line_ends() {
+        let lf = "# c\nlon,lat,radius\n\n0,0,1\n# c\n\n0,x,1\n";
+        for end in ["\n", "\r\n", "\r"] {
+            let text = lf.replace('\n', end);
+            let (row, line, column, _) = row_error(&text);
+            assert_eq!((row, line, column.as_str()), (1, 7, "lat"), "{end:?}");
+            let table = caps(&text.replace(",x,", ",5,")).unwrap();
+            assert_eq!(table.caps.len(), 2, "{end:?}");
+        }
     }
 }
