@@ -30,7 +30,8 @@
 
 use crate::diagram::{bisector_normal, difference_of_products, Diagram};
 use crate::predicates::{
-    cap_nonempty, circles_meet, compare_proximity, crossing_side, vertex_in_cap, Branch, Row, Sign,
+    cap_nonempty, circles_meet, compare_proximity, crossing_side, plane_normal, vertex_in_cap,
+    Branch, Row, Sign,
 };
 use nalgebra::Vector3;
 use rustc_hash::FxHashMap;
@@ -392,15 +393,11 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             end: Vec::new(),
         }],
     };
-    let neighbors = &crate::locate::cell_neighbors(diagram, i)[..];
+    let (neighbors, corners) = canonical_cycle(diagram, i, cell.vertices);
+    let neighbors = &neighbors[..];
     if neighbors.is_empty() {
         return full;
     }
-    let corners: Vec<V3> = cell
-        .vertices
-        .iter()
-        .map(|&v| v3(diagram.vertices()[v as usize]))
-        .collect();
     let list = events(diagram, i, neighbors, &corners);
     if list.is_empty() {
         let centre_row = [row[0], row[1], row[2]];
@@ -420,8 +417,17 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             }
         }
         return if !corners.is_empty() && vertex_side != Sign::Negative {
+            // The whole cell: its area as a fan from the cap's centre (inside the cap, so
+            // its antipode is outside the cell), from the same corners as every other piece.
+            let o = Circle::of(&row).axis;
+            let area = (0..m)
+                .map(|k| {
+                    let n = v3(bisector_normal(&row, diagram.plane(neighbors[k]))).normalize();
+                    fan_along(&o, &corners[k], &corners[(k + 1) % m], &n)
+                })
+                .sum();
             Piece {
-                area: cell.area,
+                area,
                 arcs: Vec::new(),
             }
         } else if centre_in_cell() {
@@ -431,6 +437,45 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
         };
     }
     boundary_piece(diagram, i, &row, neighbors, &corners, list)
+}
+
+/// The neighbours and corners of non-empty cell `i` in a form that depends on the cell alone,
+/// not on the method that built the diagram: the cycle starts at the smallest neighbour (a
+/// cell meets each neighbour along one edge, so it is unique), and the corner between the
+/// edges with `before` and `after` is the normal of the plane through the dual points of
+/// `i, before, after` taken in increasing index order ([`plane_normal`]), turned towards the
+/// diagram's vertex. (The diagram's own vertex may come from another triple of a vertex of
+/// higher degree, or the same triple in another order, depending on the method.)
+fn canonical_cycle(diagram: &Diagram, i: u32, vertices: &[u32]) -> (Vec<u32>, Vec<V3>) {
+    let mut neighbors = crate::locate::cell_neighbors(diagram, i);
+    let m = neighbors.len();
+    let Some(start) = (0..m).min_by_key(|&k| neighbors[k]) else {
+        return (neighbors, Vec::new());
+    };
+    neighbors.rotate_left(start);
+    if vertices.is_empty() {
+        return (neighbors, Vec::new());
+    }
+    debug_assert_eq!(
+        vertices.len(),
+        m,
+        "bug: a cell with unequal vertex and neighbour counts"
+    );
+    let corners = (0..m)
+        .map(|k| {
+            let vertex = v3(diagram.vertices()[vertices[(k + start) % m] as usize]);
+            let mut triple = [i, neighbors[(k + m - 1) % m], neighbors[k]];
+            triple.sort_unstable();
+            let [a, b, c] = triple.map(|g| diagram.plane(g));
+            match plane_normal(a, b, c) {
+                Some(n) if v3(n).dot(&vertex) < 0.0 => -v3(n),
+                Some(n) => v3(n),
+                // Collinear dual points span no plane; the diagram's vertex is then the only one.
+                None => vertex,
+            }
+        })
+        .collect();
+    (neighbors, corners)
 }
 
 /// The piece when circle `i` crosses the cell boundary: walk it, add up the fan from the

@@ -241,3 +241,30 @@ fn union_of_near_hemispheres() {
         }
     }
 }
+
+/// The union's area, contributions and arcs are bit-for-bit the same whichever method built
+/// the diagram (random caps, some with vertices of degree 4 from caps on a grid).
+#[test]
+fn union_does_not_depend_on_the_method() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for case in 0..60 {
+        let n = rng.gen_range(5..60);
+        let caps: Vec<Cap> = (0..n)
+            .map(|_| {
+                let r = rng.gen_range(0.05..0.6);
+                if case % 3 == 0 {
+                    let lon = 30.0 * rng.gen_range(0..12) as f64;
+                    let lat = 30.0 * rng.gen_range(-2..3) as f64;
+                    Cap::from_lon_lat(lon, lat, 20.0, DEG).unwrap()
+                } else {
+                    Cap::from_vector(random_unit(&mut rng), r, RAD).unwrap()
+                }
+            })
+            .collect();
+        let clip = build(&caps, Method::Clip);
+        let hull = build(&caps, Method::Hull);
+        assert_eq!(union_boundary(&clip), union_boundary(&hull), "case {case}");
+        let (a, b) = (cap_contributions(&clip), cap_contributions(&hull));
+        assert_eq!(a, b, "case {case}");
+    }
+}
