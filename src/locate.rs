@@ -456,3 +456,95 @@ fn dot_and_size(u: &[f64; 3], p: &[f32; 3]) -> (f64, f64) {
 fn query_point(u: [f64; 3]) -> Option<[f64; 3]> {
     scale_to_unit_range(u)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cap::{Cap, RadiusUnit};
+    use crate::{diagram, Method};
+    use rug::Rational;
+
+    fn exact(x: f64) -> Rational {
+        Rational::from_f64(x).expect("finite")
+    }
+
+    /// `u` is in the cap of row `(c, t)` iff `u . c >= t |u|`: with `u . c >= 0`, iff
+    /// `(u . c)^2 >= t^2 |u|^2`, in exact rationals (a formulation without square roots).
+    fn in_cap_exactly(u: [f64; 3], row: &Row) -> bool {
+        let dot: Rational = (0..3).map(|k| exact(u[k]) * exact(row[k])).sum();
+        let uu: Rational = (0..3).map(|k| exact(u[k]) * exact(u[k])).sum();
+        let t = exact(row[3]);
+        dot >= 0 && Rational::from(&dot * &dot) >= t.clone() * t * uu
+    }
+
+    /// The red team's query: (1, 9, 7) against a cap at the pole is decided on the exact
+    /// direction of (1, 9, 7), not on its normalisation rounded twice.
+    #[test]
+    fn queries_are_not_normalised() {
+        let cap =
+            Cap::from_vector([0.0, 0.0, 1.0], 0.912724034441894, RadiusUnit::Radians).unwrap();
+        let d = diagram(&[cap], Method::Clip).unwrap();
+        let locator = Locator::new(&d);
+        assert!(in_cap_exactly([1.0, 9.0, 7.0], &cap.plane()));
+        assert!(locator.in_union([1.0, 9.0, 7.0]));
+        // Integer queries near the circles of random caps, against the exact test.
+        let mut state = 5u64;
+        let mut next = || crate::planes::splitmix64(&mut state);
+        let caps: Vec<Cap> = (0..40)
+            .map(|_| {
+                let v = [0, 1, 2].map(|_| (next() % 41) as f64 - 20.0);
+                let v = if v == [0.0; 3] { [1.0, 0.0, 0.0] } else { v };
+                Cap::from_vector(
+                    v,
+                    0.1 + (next() % 1000) as f64 / 1500.0,
+                    RadiusUnit::Radians,
+                )
+                .unwrap()
+            })
+            .collect();
+        let d = diagram(&caps, Method::Hull).unwrap();
+        let locator = Locator::new(&d);
+        for _ in 0..20_000 {
+            let u = [0, 1, 2].map(|_| (next() % 201) as f64 - 100.0);
+            if u == [0.0; 3] {
+                continue;
+            }
+            let inside = caps.iter().any(|c| in_cap_exactly(u, &c.plane()));
+            assert_eq!(locator.in_union(u), inside, "{u:?}");
+            // The owner has the largest proximity at the exact direction u.
+            let owner = locator.locate(u);
+            let best = &caps[owner as usize].plane();
+            for c in &caps {
+                assert_ne!(
+                    compare_proximity(&u, &c.plane(), best),
+                    Sign::Positive,
+                    "{u:?}"
+                );
+            }
+        }
+    }
+
+    /// At a vertex shared by every cell (caps on the equator, queries at the poles) the tie
+    /// search finds all of them and answers the smallest generator.
+    #[test]
+    fn high_degree_ties() {
+        let k = 997;
+        let caps: Vec<Cap> = (0..k)
+            .map(|i| {
+                let lon = 360.0 * ((i * 389) % k) as f64 / k as f64;
+                Cap::from_lon_lat(lon, 0.0, 0.1, RadiusUnit::Degrees).unwrap()
+            })
+            .collect();
+        for method in [Method::Clip, Method::Hull] {
+            let d = diagram(&caps, method).unwrap();
+            let locator = Locator::new(&d);
+            for pole in [[0.0, 0.0, 1.0], [0.0, 0.0, -3.0]] {
+                let mut tied = locator.tied_generators(&scale_to_unit_range(pole).unwrap());
+                tied.sort_unstable();
+                assert_eq!(tied, (0..k as u32).collect::<Vec<_>>());
+                assert_eq!(locator.locate(pole), 0);
+                assert!(!locator.in_union(pole));
+            }
+        }
+    }
+}
