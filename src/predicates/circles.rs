@@ -578,4 +578,156 @@ mod tests {
         }
         assert!(undecided > 0, "near-tangent cases reach the exact stage");
     }
+
+    /// Exact rational arithmetic on a second formulation of the circle predicates, derived
+    /// without the polynomials above: the line where the planes of circles `a` and `b` meet,
+    /// its point `p` nearest the origin (from the 2x2 Gram system) and the half-chord
+    /// `lambda^2 = (1 - |p|^2) / |a x b|^2` along `a x b` (the crossings are `p +- lambda
+    /// (a x b)`, on the sphere since `|p|^2 + lambda^2 |a x b|^2 = 1`); a cap contains a
+    /// direction by the squared form of `u . c >= t |u|`.
+    mod oracle {
+        use super::super::Row;
+        use crate::predicates::Sign;
+        use rug::Rational;
+
+        type Q3 = [Rational; 3];
+
+        fn q(x: f64) -> Rational {
+            Rational::from_f64(x).expect("finite")
+        }
+        fn v(r: &Row) -> Q3 {
+            [q(r[0]), q(r[1]), q(r[2])]
+        }
+        fn dot(a: &Q3, b: &Q3) -> Rational {
+            (0..3).map(|k| Rational::from(&a[k] * &b[k])).sum()
+        }
+        fn cross(a: &Q3, b: &Q3) -> Q3 {
+            [(1, 2), (2, 0), (0, 1)]
+                .map(|(i, j)| Rational::from(&a[i] * &b[j]) - Rational::from(&a[j] * &b[i]))
+        }
+        fn sign(x: &Rational) -> Sign {
+            Sign::of(x.cmp0() as i32)
+        }
+
+        /// The nearest point `p` of the planes' common line and `lambda^2`, for non-parallel
+        /// centres.
+        fn chord(a: &Row, b: &Row) -> (Q3, Rational) {
+            let (ca, cb) = (v(a), v(b));
+            let (aa, bb, ab) = (dot(&ca, &ca), dot(&cb, &cb), dot(&ca, &cb));
+            let det = Rational::from(&aa * &bb) - Rational::from(&ab * &ab);
+            let (ta, tb) = (q(a[3]), q(b[3]));
+            let alpha = (Rational::from(&ta * &bb) - Rational::from(&tb * &ab)) / &det;
+            let beta = (Rational::from(&tb * &aa) - Rational::from(&ta * &ab)) / &det;
+            let p =
+                [0, 1, 2].map(|k| Rational::from(&alpha * &ca[k]) + Rational::from(&beta * &cb[k]));
+            let n = cross(&ca, &cb);
+            let lambda2 = (Rational::from(1) - dot(&p, &p)) / dot(&n, &n);
+            (p, lambda2)
+        }
+
+        /// Whether the circles meet: `Positive` two points, `Zero` tangent, `Negative` none.
+        pub fn circles_meet(a: &Row, b: &Row) -> Sign {
+            sign(&chord(a, b).1)
+        }
+
+        /// `sign(x . c_k - t_k)` at the crossing on `branch` (`Plus`: along `+ a x b`).
+        pub fn crossing_side(a: &Row, b: &Row, plus: bool, k: &Row) -> Sign {
+            let (p, lambda2) = chord(a, b);
+            let ck = v(k);
+            let e = dot(&p, &ck) - q(k[3]);
+            let f = dot(&cross(&v(a), &v(b)), &ck);
+            let f = if plus { f } else { -f };
+            // sign(e + sqrt(lambda2) f)
+            let (se, sf) = (sign(&e), if lambda2 == 0 { Sign::Zero } else { sign(&f) });
+            if sf == Sign::Zero || se == sf {
+                return se;
+            }
+            if se == Sign::Zero {
+                return sf;
+            }
+            match sign(&(Rational::from(&e * &e) - lambda2 * Rational::from(&f * &f))) {
+                Sign::Positive => se,
+                Sign::Negative => sf,
+                Sign::Zero => Sign::Zero,
+            }
+        }
+
+        /// Whether direction `u` is in the cap of `a`.
+        pub fn contains(u: &Q3, a: &Row) -> bool {
+            let d = dot(u, &v(a));
+            let t = q(a[3]);
+            d >= 0 && Rational::from(&d * &d) >= t.clone() * t * dot(u, u)
+        }
+
+        /// Whether the caps meet: their circles meet, or one contains the other's centre.
+        pub fn caps_meet(a: &Row, b: &Row) -> bool {
+            circles_meet(a, b) != Sign::Negative || contains(&v(a), b) || contains(&v(b), a)
+        }
+
+        /// Whether the vertex `w_before x w_after` of cell `i` is in cap `i`.
+        pub fn vertex_in_cap(i: &Row, before: &Row, after: &Row) -> bool {
+            let w = |j: &Row| {
+                let (ci, cj) = (v(i), v(j));
+                [0, 1, 2].map(|k| (&ci[k] * q(j[3])) - (&cj[k] * q(i[3])))
+            };
+            contains(&cross(&w(before), &w(after)), i)
+        }
+    }
+
+    /// The predicates agree with the rational oracle on random caps, on nearly tangent pairs
+    /// and on exactly tangent ones (a point cap on a circle).
+    #[test]
+    fn predicates_agree_with_the_chord_oracle() {
+        let mut state = 777u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut signs = [0usize; 3];
+        for case in 0..3000 {
+            let mut rows: Vec<Row> = (0..4)
+                .map(|_| row([next(), next(), next() + 0.01], 0.05 + 0.6 * next().abs()))
+                .collect();
+            if case % 2 == 1 {
+                let (r0, r1) = (rows[0][3].acos(), rows[1][3].acos());
+                let theta = r0 + r1 + 1e-15 * next();
+                let c = [rows[0][0], rows[0][1], rows[0][2]];
+                let w = [-c[1], c[0], 0.0];
+                let wn = (w[0] * w[0] + w[1] * w[1]).sqrt().max(1e-300);
+                let b = [0, 1, 2].map(|k| c[k] * theta.cos() + w[k] / wn * theta.sin());
+                rows[1] = row(b, r1);
+            }
+            let (a, b, k) = (&rows[0], &rows[1], &rows[2]);
+            let meet = oracle::circles_meet(a, b);
+            signs[meet as usize] += 1;
+            assert_eq!(circles_meet(a, b), meet, "case {case}");
+            assert_eq!(caps_meet(a, b), oracle::caps_meet(a, b), "case {case}");
+            if meet != Sign::Negative {
+                for (branch, plus) in [(Branch::Plus, true), (Branch::Minus, false)] {
+                    assert_eq!(
+                        crossing_side(a, b, branch, k),
+                        oracle::crossing_side(a, b, plus, k),
+                        "case {case}"
+                    );
+                    // The crossing lies on both circles.
+                    assert_eq!(oracle::crossing_side(a, b, plus, a), Sign::Zero);
+                }
+            }
+            let vertex = vertex_in_cap(a, b, &rows[3]) != Sign::Negative;
+            assert_eq!(vertex, oracle::vertex_in_cap(a, b, &rows[3]), "case {case}");
+        }
+        assert!(
+            signs[0] > 100 && signs[2] > 100,
+            "both outcomes are exercised: {signs:?}"
+        );
+        // Exact tangency: a point cap on a circle (0.6^2 + 0.8^2 = 1 exactly in rationals is
+        // false in f64, so the circle's own row decides).
+        let point: Row = [1.0, 0.0, 0.0, 1.0];
+        let b: Row = [0.6, 0.8, 0.0, 0.6];
+        assert_eq!(oracle::circles_meet(&point, &b), Sign::Zero);
+        assert_eq!(circles_meet(&point, &b), Sign::Zero);
+        assert!(caps_meet(&point, &b) && oracle::caps_meet(&point, &b));
+    }
 }
