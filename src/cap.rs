@@ -162,7 +162,9 @@ fn plane_of(centre: [f64; 3], cos_radius: f64, cosine: Cosine) -> Row {
 }
 
 /// `|c|^2 - 1` with error-free products and a compensated sum (accurate to about `u^2`).
-fn length_excess(c: [f64; 3]) -> f64 {
+fn length_excess(mut c: [f64; 3]) -> f64 {
+    // In a fixed order of magnitudes, so that the result does not depend on the axes' order.
+    c.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
     let mut terms = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     for k in 0..3 {
         let p = c[k] * c[k];
@@ -221,7 +223,11 @@ pub fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
         return None;
     }
     let s = v.map(|x| x / largest);
-    let norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+    // The squares summed smallest first: the same bits whatever the order of the axes, so
+    // permuting the coordinates of the input permutes those of the result exactly.
+    let mut squares = s.map(|x| x * x);
+    squares.sort_by(f64::total_cmp);
+    let norm = (squares[0] + squares[1] + squares[2]).sqrt();
     // `+ 0.0` turns a negative zero into a positive one, so equal directions have equal bits.
     Some(s.map(|x| x / norm + 0.0))
 }

@@ -18,6 +18,8 @@ pub mod memory;
 pub mod planes;
 pub mod predicates;
 mod prefetch;
+#[cfg(test)]
+mod properties;
 pub mod union;
 mod vector;
 

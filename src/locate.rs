@@ -141,7 +141,15 @@ impl Locator {
         let mut total = 0usize;
         let neighbors: Vec<Vec<u32>> = generator
             .iter()
-            .map(|&i| cell_neighbors(diagram, i))
+            .map(|&i| {
+                // Every non-empty cell stores its neighbours, also a hemisphere of two caps
+                // (the builder lists the other hemisphere), so the walk needs no fallback.
+                debug_assert!(
+                    diagram.nonempty_count() == 1 || !diagram.neighbors(i).is_empty(),
+                    "bug: a non-empty cell without neighbours"
+                );
+                diagram.neighbors(i).to_vec()
+            })
             .collect();
         for (&i, list) in generator.iter().zip(&neighbors) {
             block[i as usize] = total as u32;
@@ -417,27 +425,6 @@ fn direction_key(u: &[f64; 3]) -> [u64; 3] {
     normalise(*u)
         .expect("bug: the key of a zero direction")
         .map(f64::to_bits)
-}
-
-/// The Delaunay neighbours of cell `i`. Two hemispheres (one full great-circle edge, no
-/// vertex) are read from the edge list, since a cell without vertices stores no neighbours.
-pub(crate) fn cell_neighbors(diagram: &Diagram, i: u32) -> Vec<u32> {
-    let listed = diagram.neighbors(i);
-    if !listed.is_empty() || diagram.cell(i).is_none() {
-        return listed.to_vec();
-    }
-    diagram
-        .edges()
-        .iter()
-        .filter(|e| e.vertices.is_none() && e.cells.contains(&i))
-        .map(|e| {
-            if e.cells[0] == i {
-                e.cells[1]
-            } else {
-                e.cells[0]
-            }
-        })
-        .collect()
 }
 
 /// `u . p` in f64 and `|p|_1`, for the filter of [`Locator::compare`].

@@ -170,6 +170,7 @@ impl Circle {
     fn of(row: &Row) -> Circle {
         let c = centre(row);
         let norm = c.norm();
+        // Rounding guards of a construction: the cap is non-empty (decided exactly).
         let gap = emptiness(row).max(0.0);
         Circle {
             axis: c / norm,
@@ -240,6 +241,8 @@ fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
         let numerator = ca.versine + vers_d - cb.versine - ca.versine * vers_d;
         numerator / (ca.sin_r * sin_d)
     }
+    // A rounded construction: that the crossing exists was decided exactly, and for nearly
+    // tangent circles the computed cosine may be ulps beyond 1; no decision depends on it.
     .clamp(-1.0, 1.0);
     let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
     let e2 = n / n.norm();
@@ -266,12 +269,16 @@ fn fan_triangle(o: &V3, p: &V3, q: &V3) -> f64 {
 /// the angle). The part is then split at its midpoint `normalize((q - p) x n)` (for `p, q` on
 /// the circle at angle `phi` along it, `q - p = 2 sin(phi / 2) (n x mid)`), which is well
 /// conditioned exactly there, and each half is at most a quarter turn or so.
-fn fan_along(o: &V3, p: &V3, q: &V3, n: &V3) -> f64 {
-    if p.dot(q) >= 0.0 {
-        return fan_triangle(o, p, q);
+fn fan_along(o: &V3, p: &V3, q: &V3, n: Option<V3>) -> f64 {
+    // Without a normal (an edge between rows whose normal rounds to zero, which are then
+    // nearly equal and the edge short) the single triangle is well conditioned.
+    match n {
+        Some(n) if p.dot(q) < 0.0 => {
+            let mid = (q - p).cross(&n).normalize();
+            fan_triangle(o, p, &mid) + fan_triangle(o, &mid, q)
+        }
+        _ => fan_triangle(o, p, q),
     }
-    let mid = (q - p).cross(n).normalize();
-    fan_triangle(o, p, &mid) + fan_triangle(o, &mid, q)
 }
 
 /// The crossings of circle `i` with the boundary of its non-empty cell, in boundary order,
@@ -417,15 +424,9 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             }
         }
         return if !corners.is_empty() && vertex_side != Sign::Negative {
-            // The whole cell: its area as a fan from the cap's centre (inside the cap, so
-            // its antipode is outside the cell), from the same corners as every other piece.
-            let o = Circle::of(&row).axis;
-            let area = (0..m)
-                .map(|k| {
-                    let n = v3(bisector_normal(&row, diagram.plane(neighbors[k]))).normalize();
-                    fan_along(&o, &corners[k], &corners[(k + 1) % m], &n)
-                })
-                .sum();
+            // The whole cell: the diagram's cell area (a fan from the cap's centre is not
+            // safe here: for a cap of nearly 90 degrees the centre can lie on the cell's edge).
+            let area = cell.area;
             Piece {
                 area,
                 arcs: Vec::new(),
@@ -447,9 +448,14 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
 /// diagram's vertex. (The diagram's own vertex may come from another triple of a vertex of
 /// higher degree, or the same triple in another order, depending on the method.)
 fn canonical_cycle(diagram: &Diagram, i: u32, vertices: &[u32]) -> (Vec<u32>, Vec<V3>) {
-    let mut neighbors = crate::locate::cell_neighbors(diagram, i);
+    let mut neighbors = diagram.neighbors(i).to_vec();
     let m = neighbors.len();
-    let Some(start) = (0..m).min_by_key(|&k| neighbors[k]) else {
+    // A lune (two edges) keeps the diagram's order: its events at the two antipodal vertices
+    // are resolved relative to the first vertex.
+    let Some(start) = (0..m)
+        .min_by_key(|&k| neighbors[k])
+        .map(|k| if m == 2 { 0 } else { k })
+    else {
         return (neighbors, Vec::new());
     };
     neighbors.rotate_left(start);
@@ -492,16 +498,31 @@ fn boundary_piece(
     let circle = Circle::of(row);
     let o = circle.axis;
     // The inward unit normal of the great circle of edge `k`.
-    let edge_normal = |k: usize| v3(bisector_normal(row, diagram.plane(neighbors[k]))).normalize();
+    // (Scaled before normalising: for nearly equal rows its entries can be subnormal.)
+    let edge_normal = |k: usize| {
+        let n = bisector_normal(row, diagram.plane(neighbors[k]));
+        crate::cap::normalise(n).map(v3)
+    };
     if let Some(first_entry) = list.iter().position(|e| e.branch == Branch::Minus) {
         list.rotate_left(first_entry);
     }
-    // Exact decisions make entries and exits alternate; a degenerate touching left unresolved
-    // could repeat a kind, and then only the first of a run is kept.
-    list.dedup_by(|later, earlier| later.branch == earlier.branch);
-    if list.len() % 2 == 1 {
-        list.pop();
-    }
+    // Entries and exits alternate, so nothing is dropped or repaired here. Walking the closed
+    // cell boundary, the part inside the closed cap changes only at points of circle `i` on
+    // the boundary; every such point is a crossing with a neighbour's circle decided exactly
+    // (`circles_meet`, `crossing_side`), and each event's kind is exactly the direction in
+    // which the boundary's edge line passes the circle there. Tangent circles (one touching
+    // point) change nothing and give no event; at a vertex, the events of one kind are one
+    // transition (merged) and an exit followed by an entry is a touch (both dropped), so what
+    // remains are the transitions of the inside/outside state, which alternate around a
+    // closed curve and start with an entry after the rotation.
+    debug_assert!(
+        list.len() % 2 == 0
+            && list
+                .iter()
+                .enumerate()
+                .all(|(k, e)| (e.branch == Branch::Minus) == (k % 2 == 0)),
+        "bug: entries and exits of cell {i} do not alternate"
+    );
     let mut area = 0.0;
     let mut arcs = Vec::new();
     for pair in 0..list.len() / 2 {
@@ -509,17 +530,17 @@ fn boundary_piece(
         let next = &list[(2 * pair + 2) % list.len()];
         // Along the cell boundary from the entry to the exit.
         if corners.is_empty() || entry.edge == exit.edge && entry.position <= exit.position {
-            area += fan_along(&o, &entry.point, &exit.point, &edge_normal(entry.edge));
+            area += fan_along(&o, &entry.point, &exit.point, edge_normal(entry.edge));
         } else {
             let mut edge = entry.edge;
             let mut from = entry.point;
             while edge != exit.edge {
                 let to = corners[(edge + 1) % m];
-                area += fan_along(&o, &from, &to, &edge_normal(edge));
+                area += fan_along(&o, &from, &to, edge_normal(edge));
                 from = to;
                 edge = (edge + 1) % m;
             }
-            area += fan_along(&o, &from, &exit.point, &edge_normal(edge));
+            area += fan_along(&o, &from, &exit.point, edge_normal(edge));
         }
         // Along the circle from the exit to the next entry: a sector of the cap.
         area += arc_angle(&circle, row, diagram, exit, next) * circle.versine;
@@ -534,7 +555,9 @@ fn boundary_piece(
         });
     }
     Piece {
-        area: area.clamp(0.0, circle.area()),
+        // Not clamped: the fan's rounding can leave the area a few ulps outside
+        // [0, cap area], and a larger excursion would be a bug to see, not to hide.
+        area,
         arcs,
     }
 }
@@ -608,7 +631,8 @@ pub fn union_boundary(diagram: &Diagram) -> UnionBoundary {
         arcs.extend(p.arcs);
     }
     UnionBoundary {
-        area: area.min(4.0 * PI),
+        // The sum of the pieces in row order, rounded as it is (it may exceed 4 pi by ulps).
+        area,
         loops: link_loops(arcs),
     }
 }
