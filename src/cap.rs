@@ -58,6 +58,9 @@ pub enum CapError {
     /// The latitude (degrees) is outside `[-90, 90]`.
     #[error("latitude {0} is outside [-90, 90] degrees")]
     LatitudeOutOfRange(f64),
+    /// The longitude (degrees) is outside `[-360, 360]`.
+    #[error("longitude {0} is outside [-360, 360] degrees")]
+    LongitudeOutOfRange(f64),
     /// The radius is negative.
     #[error("radius {0} is negative")]
     NegativeRadius(f64),
@@ -229,7 +232,9 @@ fn plane_of(centre: [f64; 3], cos_radius: f64, cosine: Cosine) -> Row {
 }
 
 /// `|c|^2 - 1` with error-free products and a compensated sum (accurate to about `u^2`).
-fn length_excess(c: [f64; 3]) -> f64 {
+fn length_excess(mut c: [f64; 3]) -> f64 {
+    // In a fixed order of magnitudes, so that the result does not depend on the axes' order.
+    c.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
     let mut terms = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     for k in 0..3 {
         let p = c[k] * c[k];
@@ -288,7 +293,11 @@ pub(crate) fn normalise(v: [f64; 3]) -> Option<[f64; 3]> {
         return None;
     }
     let s = v.map(|x| x / largest);
-    let norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+    // The squares summed smallest first: the same bits whatever the order of the axes, so
+    // permuting the coordinates of the input permutes those of the result exactly.
+    let mut squares = s.map(|x| x * x);
+    squares.sort_by(f64::total_cmp);
+    let norm = (squares[0] + squares[1] + squares[2]).sqrt();
     // `+ 0.0` turns a negative zero into a positive one, so equal directions have equal bits.
     Some(s.map(|x| x / norm + 0.0))
 }
@@ -299,6 +308,9 @@ pub(crate) fn lon_lat_to_vector(lon: f64, lat: f64) -> Result<[f64; 3], CapError
     finite(lat, "latitude")?;
     if lat.abs() > 90.0 {
         return Err(CapError::LatitudeOutOfRange(lat));
+    }
+    if lon.abs() > 360.0 {
+        return Err(CapError::LongitudeOutOfRange(lon));
     }
     let (sin_lon, cos_lon) = sin_cos_degrees(lon);
     let (sin_lat, cos_lat) = sin_cos_degrees(lat);
@@ -411,6 +423,11 @@ mod tests {
             Cap::from_lon_lat(0.0, 91.0, 1.0, deg),
             Err(CapError::LatitudeOutOfRange(_))
         ));
+        assert!(matches!(
+            Cap::from_lon_lat(360.5, 0.0, 1.0, deg),
+            Err(CapError::LongitudeOutOfRange(_))
+        ));
+        assert!(Cap::from_lon_lat(-360.0, 0.0, 1.0, deg).is_ok());
     }
 
     #[test]

@@ -89,6 +89,8 @@ mod parallel;
 mod planes;
 mod predicates;
 mod prefetch;
+#[cfg(test)]
+mod properties;
 #[cfg(feature = "cli")]
 mod render;
 pub mod union;

@@ -118,7 +118,15 @@ impl Locator {
         let mut total = 0usize;
         let neighbors: Vec<Vec<u32>> = generator
             .iter()
-            .map(|&i| cell_neighbors(diagram, i))
+            .map(|&i| {
+                // Every non-empty cell stores its neighbours, also a hemisphere of two caps
+                // (the builder lists the other hemisphere), so the walk needs no fallback.
+                debug_assert!(
+                    diagram.nonempty_count() == 1 || !diagram.neighbors(i).is_empty(),
+                    "bug: a non-empty cell without neighbours"
+                );
+                diagram.neighbors(i).to_vec()
+            })
             .collect();
         for (&i, list) in generator.iter().zip(&neighbors) {
             block[i as usize] = total as u32;
@@ -403,27 +411,6 @@ fn direction_key(u: &[f64; 3]) -> [u64; 3] {
         .map(f64::to_bits)
 }
 
-/// The Delaunay neighbours of cell `i`. Two hemispheres (one full great-circle edge, no
-/// vertex) are read from the edge list, since a cell without vertices stores no neighbours.
-pub(crate) fn cell_neighbors(diagram: &Diagram, i: u32) -> Vec<u32> {
-    let listed = diagram.neighbors(i);
-    if !listed.is_empty() || diagram.cell(i).is_none() {
-        return listed.to_vec();
-    }
-    diagram
-        .edges()
-        .iter()
-        .filter(|e| e.vertices.is_none() && e.cells.contains(&i))
-        .map(|e| {
-            if e.cells[0] == i {
-                e.cells[1]
-            } else {
-                e.cells[0]
-            }
-        })
-        .collect()
-}
-
 /// `u . p` in f64 and `|p|_1`, for the filter of [`Locator::compare`].
 #[inline]
 fn dot_and_size(u: &[f64; 3], p: &[f32; 3]) -> (f64, f64) {
@@ -439,4 +426,97 @@ fn dot_and_size(u: &[f64; 3], p: &[f32; 3]) -> (f64, f64) {
 #[inline]
 fn query_point(u: [f64; 3]) -> Option<[f64; 3]> {
     scale_to_unit_range(u)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cap::{Cap, RadiusUnit};
+    use crate::{diagram, Method};
+    use num_rational::BigRational as Rational;
+    use num_traits::Signed;
+
+    fn exact(x: f64) -> Rational {
+        Rational::from_float(x).expect("finite")
+    }
+
+    /// `u` is in the cap of row `(c, t)` iff `u . c >= t |u|`: with `u . c >= 0`, iff
+    /// `(u . c)^2 >= t^2 |u|^2`, in exact rationals (a formulation without square roots).
+    fn in_cap_exactly(u: [f64; 3], row: &Row) -> bool {
+        let dot: Rational = (0..3).map(|k| exact(u[k]) * exact(row[k])).sum();
+        let uu: Rational = (0..3).map(|k| exact(u[k]) * exact(u[k])).sum();
+        let t = exact(row[3]);
+        !dot.is_negative() && (&dot * &dot) >= t.clone() * t * uu
+    }
+
+    /// The red team's query: (1, 9, 7) against a cap at the pole is decided on the exact
+    /// direction of (1, 9, 7), not on its normalisation rounded twice.
+    #[test]
+    fn queries_are_not_normalised() {
+        let cap =
+            Cap::from_vector([0.0, 0.0, 1.0], 0.912724034441894, RadiusUnit::Radians).unwrap();
+        let d = diagram(&[cap], Method::Clip).unwrap();
+        let locator = Locator::new(&d);
+        assert!(in_cap_exactly([1.0, 9.0, 7.0], &cap.plane()));
+        assert!(locator.in_union([1.0, 9.0, 7.0]));
+        // Integer queries near the circles of random caps, against the exact test.
+        let mut state = 5u64;
+        let mut next = || crate::planes::splitmix64(&mut state);
+        let caps: Vec<Cap> = (0..40)
+            .map(|_| {
+                let v = [0, 1, 2].map(|_| (next() % 41) as f64 - 20.0);
+                let v = if v == [0.0; 3] { [1.0, 0.0, 0.0] } else { v };
+                Cap::from_vector(
+                    v,
+                    0.1 + (next() % 1000) as f64 / 1500.0,
+                    RadiusUnit::Radians,
+                )
+                .unwrap()
+            })
+            .collect();
+        let d = diagram(&caps, Method::Hull).unwrap();
+        let locator = Locator::new(&d);
+        for _ in 0..20_000 {
+            let u = [0, 1, 2].map(|_| (next() % 201) as f64 - 100.0);
+            if u == [0.0; 3] {
+                continue;
+            }
+            let inside = caps.iter().any(|c| in_cap_exactly(u, &c.plane()));
+            assert_eq!(locator.in_union(u), inside, "{u:?}");
+            // The owner has the largest proximity at the exact direction u.
+            let owner = locator.locate(u);
+            let best = &caps[owner as usize].plane();
+            for c in &caps {
+                assert_ne!(
+                    compare_proximity(&u, &c.plane(), best),
+                    Sign::Positive,
+                    "{u:?}"
+                );
+            }
+        }
+    }
+
+    /// At a vertex shared by every cell (caps on the equator, queries at the poles) the tie
+    /// search finds all of them and answers the smallest generator.
+    #[test]
+    fn high_degree_ties() {
+        let k = 997;
+        let caps: Vec<Cap> = (0..k)
+            .map(|i| {
+                let lon = 360.0 * ((i * 389) % k) as f64 / k as f64;
+                Cap::from_lon_lat(lon, 0.0, 0.1, RadiusUnit::Degrees).unwrap()
+            })
+            .collect();
+        for method in [Method::Clip, Method::Hull] {
+            let d = diagram(&caps, method).unwrap();
+            let locator = Locator::new(&d);
+            for pole in [[0.0, 0.0, 1.0], [0.0, 0.0, -3.0]] {
+                let mut tied = locator.tied_generators(&scale_to_unit_range(pole).unwrap());
+                tied.sort_unstable();
+                assert_eq!(tied, (0..k as u32).collect::<Vec<_>>());
+                assert_eq!(locator.locate(pole), 0);
+                assert!(!locator.in_union(pole));
+            }
+        }
+    }
 }

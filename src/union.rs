@@ -30,7 +30,8 @@
 
 use crate::diagram::{bisector_normal, difference_of_products, Diagram};
 use crate::predicates::{
-    cap_nonempty, circles_meet, compare_proximity, crossing_side, vertex_in_cap, Branch, Row, Sign,
+    cap_nonempty, circles_meet, compare_proximity, crossing_side, plane_normal, vertex_in_cap,
+    Branch, Row, Sign,
 };
 use nalgebra::Vector3;
 use rustc_hash::FxHashMap;
@@ -178,6 +179,7 @@ impl Circle {
     fn of(row: &Row) -> Circle {
         let c = centre(row);
         let norm = c.norm();
+        // Rounding guards of a construction: the cap is non-empty (decided exactly).
         let gap = emptiness(row).max(0.0);
         Circle {
             axis: c / norm,
@@ -248,6 +250,8 @@ fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
         let numerator = ca.versine + vers_d - cb.versine - ca.versine * vers_d;
         numerator / (ca.sin_r * sin_d)
     }
+    // A rounded construction: that the crossing exists was decided exactly, and for nearly
+    // tangent circles the computed cosine may be ulps beyond 1; no decision depends on it.
     .clamp(-1.0, 1.0);
     let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
     let e2 = n / n.norm();
@@ -274,12 +278,16 @@ fn fan_triangle(o: &V3, p: &V3, q: &V3) -> f64 {
 /// the angle). The part is then split at its midpoint `normalize((q - p) x n)` (for `p, q` on
 /// the circle at angle `phi` along it, `q - p = 2 sin(phi / 2) (n x mid)`), which is well
 /// conditioned exactly there, and each half is at most a quarter turn or so.
-fn fan_along(o: &V3, p: &V3, q: &V3, n: &V3) -> f64 {
-    if p.dot(q) >= 0.0 {
-        return fan_triangle(o, p, q);
+fn fan_along(o: &V3, p: &V3, q: &V3, n: Option<V3>) -> f64 {
+    // Without a normal (an edge between rows whose normal rounds to zero, which are then
+    // nearly equal and the edge short) the single triangle is well conditioned.
+    match n {
+        Some(n) if p.dot(q) < 0.0 => {
+            let mid = (q - p).cross(&n).normalize();
+            fan_triangle(o, p, &mid) + fan_triangle(o, &mid, q)
+        }
+        _ => fan_triangle(o, p, q),
     }
-    let mid = (q - p).cross(n).normalize();
-    fan_triangle(o, p, &mid) + fan_triangle(o, &mid, q)
 }
 
 /// The crossings of circle `i` with the boundary of its non-empty cell, in boundary order,
@@ -401,15 +409,11 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             end: Vec::new(),
         }],
     };
-    let neighbors = &crate::locate::cell_neighbors(diagram, i)[..];
+    let (neighbors, corners) = canonical_cycle(diagram, i, cell.vertices);
+    let neighbors = &neighbors[..];
     if neighbors.is_empty() {
         return full;
     }
-    let corners: Vec<V3> = cell
-        .vertices
-        .iter()
-        .map(|&v| v3(diagram.vertices()[v as usize]))
-        .collect();
     let list = events(diagram, i, neighbors, &corners);
     if list.is_empty() {
         let centre_row = [row[0], row[1], row[2]];
@@ -429,8 +433,11 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             }
         }
         return if !corners.is_empty() && vertex_side != Sign::Negative {
+            // The whole cell: the diagram's cell area (a fan from the cap's centre is not
+            // safe here: for a cap of nearly 90 degrees the centre can lie on the cell's edge).
+            let area = cell.area;
             Piece {
-                area: cell.area,
+                area,
                 arcs: Vec::new(),
             }
         } else if centre_in_cell() {
@@ -440,6 +447,50 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
         };
     }
     boundary_piece(diagram, i, &row, neighbors, &corners, list)
+}
+
+/// The neighbours and corners of non-empty cell `i` in a form that depends on the cell alone,
+/// not on the method that built the diagram: the cycle starts at the smallest neighbour (a
+/// cell meets each neighbour along one edge, so it is unique), and the corner between the
+/// edges with `before` and `after` is the normal of the plane through the dual points of
+/// `i, before, after` taken in increasing index order ([`plane_normal`]), turned towards the
+/// diagram's vertex. (The diagram's own vertex may come from another triple of a vertex of
+/// higher degree, or the same triple in another order, depending on the method.)
+fn canonical_cycle(diagram: &Diagram, i: u32, vertices: &[u32]) -> (Vec<u32>, Vec<V3>) {
+    let mut neighbors = diagram.neighbors(i).to_vec();
+    let m = neighbors.len();
+    // A lune (two edges) keeps the diagram's order: its events at the two antipodal vertices
+    // are resolved relative to the first vertex.
+    let Some(start) = (0..m)
+        .min_by_key(|&k| neighbors[k])
+        .map(|k| if m == 2 { 0 } else { k })
+    else {
+        return (neighbors, Vec::new());
+    };
+    neighbors.rotate_left(start);
+    if vertices.is_empty() {
+        return (neighbors, Vec::new());
+    }
+    debug_assert_eq!(
+        vertices.len(),
+        m,
+        "bug: a cell with unequal vertex and neighbour counts"
+    );
+    let corners = (0..m)
+        .map(|k| {
+            let vertex = v3(diagram.vertices()[vertices[(k + start) % m] as usize]);
+            let mut triple = [i, neighbors[(k + m - 1) % m], neighbors[k]];
+            triple.sort_unstable();
+            let [a, b, c] = triple.map(|g| diagram.plane(g));
+            match plane_normal(a, b, c) {
+                Some(n) if v3(n).dot(&vertex) < 0.0 => -v3(n),
+                Some(n) => v3(n),
+                // Collinear dual points span no plane; the diagram's vertex is then the only one.
+                None => vertex,
+            }
+        })
+        .collect();
+    (neighbors, corners)
 }
 
 /// The piece when circle `i` crosses the cell boundary: walk it, add up the fan from the
@@ -456,16 +507,31 @@ fn boundary_piece(
     let circle = Circle::of(row);
     let o = circle.axis;
     // The inward unit normal of the great circle of edge `k`.
-    let edge_normal = |k: usize| v3(bisector_normal(row, diagram.plane(neighbors[k]))).normalize();
+    // (Scaled before normalising: for nearly equal rows its entries can be subnormal.)
+    let edge_normal = |k: usize| {
+        let n = bisector_normal(row, diagram.plane(neighbors[k]));
+        crate::cap::normalise(n).map(v3)
+    };
     if let Some(first_entry) = list.iter().position(|e| e.branch == Branch::Minus) {
         list.rotate_left(first_entry);
     }
-    // Exact decisions make entries and exits alternate; a degenerate touching left unresolved
-    // could repeat a kind, and then only the first of a run is kept.
-    list.dedup_by(|later, earlier| later.branch == earlier.branch);
-    if list.len() % 2 == 1 {
-        list.pop();
-    }
+    // Entries and exits alternate, so nothing is dropped or repaired here. Walking the closed
+    // cell boundary, the part inside the closed cap changes only at points of circle `i` on
+    // the boundary; every such point is a crossing with a neighbour's circle decided exactly
+    // (`circles_meet`, `crossing_side`), and each event's kind is exactly the direction in
+    // which the boundary's edge line passes the circle there. Tangent circles (one touching
+    // point) change nothing and give no event; at a vertex, the events of one kind are one
+    // transition (merged) and an exit followed by an entry is a touch (both dropped), so what
+    // remains are the transitions of the inside/outside state, which alternate around a
+    // closed curve and start with an entry after the rotation.
+    debug_assert!(
+        list.len() % 2 == 0
+            && list
+                .iter()
+                .enumerate()
+                .all(|(k, e)| (e.branch == Branch::Minus) == (k % 2 == 0)),
+        "bug: entries and exits of cell {i} do not alternate"
+    );
     let mut area = 0.0;
     let mut arcs = Vec::new();
     for pair in 0..list.len() / 2 {
@@ -473,17 +539,17 @@ fn boundary_piece(
         let next = &list[(2 * pair + 2) % list.len()];
         // Along the cell boundary from the entry to the exit.
         if corners.is_empty() || entry.edge == exit.edge && entry.position <= exit.position {
-            area += fan_along(&o, &entry.point, &exit.point, &edge_normal(entry.edge));
+            area += fan_along(&o, &entry.point, &exit.point, edge_normal(entry.edge));
         } else {
             let mut edge = entry.edge;
             let mut from = entry.point;
             while edge != exit.edge {
                 let to = corners[(edge + 1) % m];
-                area += fan_along(&o, &from, &to, &edge_normal(edge));
+                area += fan_along(&o, &from, &to, edge_normal(edge));
                 from = to;
                 edge = (edge + 1) % m;
             }
-            area += fan_along(&o, &from, &exit.point, &edge_normal(edge));
+            area += fan_along(&o, &from, &exit.point, edge_normal(edge));
         }
         // Along the circle from the exit to the next entry: a sector of the cap.
         area += arc_angle(&circle, row, diagram, exit, next) * circle.versine;
@@ -498,7 +564,9 @@ fn boundary_piece(
         });
     }
     Piece {
-        area: area.clamp(0.0, circle.area()),
+        // Not clamped: the fan's rounding can leave the area a few ulps outside
+        // [0, cap area], and a larger excursion would be a bug to see, not to hide.
+        area,
         arcs,
     }
 }
@@ -594,7 +662,8 @@ pub fn union_boundary(diagram: &Diagram) -> UnionBoundary {
         arcs.extend(p.arcs);
     }
     UnionBoundary {
-        area: area.min(4.0 * PI),
+        // The sum of the pieces in row order, rounded as it is (it may exceed 4 pi by ulps).
+        area,
         loops: link_loops(arcs),
     }
 }

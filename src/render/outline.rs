@@ -80,8 +80,8 @@ pub(crate) fn cell_region(diagram: &Diagram, i: u32) -> Region<'_> {
             contains: Box::new(|_| false),
         };
     };
-    // A hemisphere lists its one neighbour only on the edge list.
-    let axes: Vec<[f64; 3]> = crate::locate::cell_neighbors(diagram, i)
+    let axes: Vec<[f64; 3]> = diagram
+        .neighbors(i)
         .iter()
         .map(|&j| bisector_axis(diagram, i, j))
         .collect();
