@@ -97,13 +97,12 @@ pub struct ExactCounts {
 
 impl ExactCounts {
     /// All fallbacks together.
-    #[cfg(feature = "cli")]
+    #[cfg(any(test, feature = "cli"))]
     pub fn total(&self) -> u64 {
         self.orient4 + self.reference + self.proximity + self.other
     }
 
     /// The counts accumulated since `earlier` was read.
-    #[cfg(any(test, feature = "cli"))]
     pub fn since(&self, earlier: &ExactCounts) -> ExactCounts {
         ExactCounts {
             orient4: self.orient4 - earlier.orient4,
