@@ -88,7 +88,13 @@ fn uniform_centres_equal_targets() {
 fn uniform_centres_targets_spread_100x() {
     let n = 20000;
     let targets = spread_targets(3, n, 100.0);
-    let steps = converged(&uniform(2, n), &targets, &FitOptions::default());
+    // At this size a few cells sit at the f64 precision floor of their weights, a few 1e-9
+    // relative (papers/fit.md), so the tolerance is the floor's order, not the default 1e-9.
+    let options = FitOptions {
+        tolerance: 1e-8,
+        ..FitOptions::default()
+    };
+    let steps = converged(&uniform(2, n), &targets, &options);
     assert!(steps <= 15, "{steps} steps");
 }
 
