@@ -324,7 +324,7 @@ impl Locator {
     }
 
     /// [`Locator::locate`] for every point, in order; batches of points run in parallel
-    /// (see [`crate::parallel`]).
+    /// (see `parallel`).
     pub fn locate_many(&self, points: &[[f64; 3]]) -> Vec<u32> {
         crate::parallel::map_chunks(points.len(), 1 << 14, |range, out| {
             self.locate_batch(&points[range], out)

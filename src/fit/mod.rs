@@ -5,8 +5,8 @@
 //! [`fit_radii`] works on the weights `w_i = -log cos r_i`: adding one constant to every weight
 //! scales every dual point `P_i* = e^{w_i} c_i` by one factor and leaves the diagram as it is
 //! (a gauge), so the radii are reported in the gauge whose smallest radius is
-//! [`FitOptions::min_radius`]. Every iterate is an exact diagram ([`newton`]); the Jacobian of
-//! the areas is read off it in O(n) ([`hessian`]); [`relax`] alternates Lloyd steps with the
+//! [`FitOptions::min_radius`]. Every iterate is an exact diagram (`newton`); the Jacobian of
+//! the areas is read off it in O(n) (`hessian`); [`relax`] alternates Lloyd steps with the
 //! fit. `papers/fit.md` derives the Jacobian and states what is and is not guaranteed.
 
 mod hessian;
