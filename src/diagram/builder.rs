@@ -13,6 +13,7 @@ use crate::vector::{cross, dot};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use std::f64::consts::PI;
+use std::ops::Range;
 
 /// Marks an unset entry of a per-point or per-facet table.
 const UNSET: u32 = u32::MAX;
@@ -193,39 +194,63 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
 /// first meets them: at 10^6 caps the builder is bound by memory access, and local ids (unlike
 /// generators) put neighbouring cells, their vertices and their rows near each other in
 /// memory; only the edge list is written in generator order, reading the cells out of order.
+///
+/// Stages: [`place_cells`] (storage positions and kept tables), [`count_corners`] (cell sizes),
+/// [`walk_cells`] (vertices, cell vertices and neighbours), [`measure_cells`] (areas),
+/// [`write_edges`] (the edge list by generator).
 fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
-    let generators = &facets.generators;
-    let n = diagram.len();
-    let local_count = generators.len();
-    let facet_count = facets.facet_count();
+    let FacetComplex {
+        generators,
+        offsets,
+        corners,
+        across,
+    } = facets;
+    place_cells(diagram, &generators, offsets.len() - 1);
+    let first_slot = count_corners(diagram, &generators, &corners);
+    let index = FacetIndex::new(&offsets, &corners);
+    let points: Vec<DualPoint> = generators
+        .iter()
+        .map(|&g| dual_point(diagram.plane(g)))
+        .collect();
+    walk_cells(diagram, &generators, &index, &across, &points, &first_slot);
+    drop((points, first_slot));
+    measure_cells(diagram, &generators);
+    let edge_count = corners.len() / 2;
+    drop(index);
+    drop((corners, across, offsets));
+    write_edges(diagram, edge_count);
+}
 
-    // The kept tables of known size are allocated before the temporary ones, so that the
-    // temporaries, freed together after the walk, leave free blocks that the edge list can
-    // take (it matters when the allocator serves large blocks from the heap, see `slvd`).
+/// Reserve the kept tables of known size and set every generator's storage position: cells
+/// are stored in local order, then the generators that are no local id (duplicates), which are
+/// empty.
+///
+/// The kept tables are allocated before the walk's temporary ones, so that the temporaries,
+/// freed together after the walk, leave free blocks that the edge list can take (it matters
+/// when the allocator serves large blocks from the heap, see `slvd`).
+fn place_cells(diagram: &mut Diagram, generators: &[u32], facet_count: usize) {
+    let n = diagram.len();
     diagram.cell_offsets = Vec::with_capacity(n + 1);
     diagram.neighbor_offsets = Vec::with_capacity(n + 1);
     diagram.vertices = Vec::with_capacity(facet_count);
-
-    // Cells are stored in local order, then the generators that are no local id (duplicates),
-    // which are empty.
     diagram.cell_position.fill(UNSET);
     for (l, &g) in generators.iter().enumerate() {
         diagram.cell_position[g as usize] = l as u32;
     }
     let unused = diagram.cell_position.iter_mut().filter(|p| **p == UNSET);
-    for (position, p) in (local_count as u32..).zip(unused) {
+    for (position, p) in (generators.len() as u32..).zip(unused) {
         *p = position;
     }
+}
 
-    let points: Vec<DualPoint> = generators
-        .iter()
-        .map(|&g| dual_point(diagram.plane(g)))
-        .collect();
-
-    // A cell has one vertex per facet it is a corner of; its walk starts at its first slot.
+/// The cell offsets and non-empty flags: a cell has one vertex per facet it is a corner of.
+/// Returns each local point's first corner slot, where its walk starts (`UNSET` for a point
+/// that is no corner, whose cell is empty).
+fn count_corners(diagram: &mut Diagram, generators: &[u32], corners: &[u32]) -> Vec<u32> {
+    let local_count = generators.len();
     let mut degree = vec![0u32; local_count];
     let mut first_slot = vec![UNSET; local_count];
-    for (slot, &l) in facets.corners.iter().enumerate() {
+    for (slot, &l) in corners.iter().enumerate() {
         degree[l as usize] += 1;
         if first_slot[l as usize] == UNSET {
             first_slot[l as usize] = slot as u32;
@@ -238,55 +263,76 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         diagram.cell_offsets.push(total);
         diagram.nonempty[g as usize] = d > 0;
     }
-    diagram.cell_offsets.resize(n + 1, total);
-    drop(degree);
-
-    let all_triangles = facets.corners.len() == 3 * facet_count;
-    let FacetComplex {
-        generators,
-        offsets,
-        corners,
-        across,
-    } = facets;
-    let range = |f: u32| {
-        if all_triangles {
-            3 * f as usize..3 * f as usize + 3
-        } else {
-            offsets[f as usize] as usize..offsets[f as usize + 1] as usize
-        }
-    };
+    diagram.cell_offsets.resize(diagram.len() + 1, total);
     // The cells have one entry per corner slot, written in order by the walk.
     debug_assert_eq!(corners.len(), total as usize);
-    diagram.cell_vertices = Vec::with_capacity(corners.len());
-    diagram.cell_neighbors = Vec::with_capacity(corners.len());
-    let facet_of_slot: Vec<u32> = if all_triangles {
-        Vec::new()
-    } else {
-        (0..facet_count as u32)
-            .flat_map(|f| range(f).map(move |_| f))
-            .collect()
-    };
-    let facet_of = |slot: usize| {
-        if all_triangles {
-            (slot / 3) as u32
-        } else {
-            facet_of_slot[slot]
-        }
-    };
-    // The slot of a corner in a facet: a scan of a small facet, a map lookup in a large one
-    // (degenerate inputs, such as many caps on one circle, have facets with very many corners,
-    // which every cell around them enters once).
-    let mut slot_in_large: FxHashMap<(u32, u32), u32> = FxHashMap::default();
-    if !all_triangles {
-        for f in 0..facet_count as u32 {
-            if range(f).len() > SCAN_LIMIT {
-                slot_in_large.extend(range(f).map(|s| ((f, corners[s]), s as u32)));
+    first_slot
+}
+
+/// Where facets and their corners are in a [`FacetComplex`]'s tables: direct arithmetic when
+/// every facet is a triangle, the offsets (and a map for very large facets) otherwise.
+struct FacetIndex<'a> {
+    offsets: &'a [u32],
+    corners: &'a [u32],
+    all_triangles: bool,
+    /// The facet of every corner slot (empty when every facet is a triangle).
+    facet_of_slot: Vec<u32>,
+    /// The slot of `(facet, corner)` for facets with more than [`SCAN_LIMIT`] corners:
+    /// degenerate inputs (many caps on one circle) have facets with very many corners, which
+    /// every cell around them enters once.
+    slot_in_large: FxHashMap<(u32, u32), u32>,
+}
+
+impl<'a> FacetIndex<'a> {
+    fn new(offsets: &'a [u32], corners: &'a [u32]) -> FacetIndex<'a> {
+        let facet_count = offsets.len() - 1;
+        let mut index = FacetIndex {
+            offsets,
+            corners,
+            all_triangles: corners.len() == 3 * facet_count,
+            facet_of_slot: Vec::new(),
+            slot_in_large: FxHashMap::default(),
+        };
+        if !index.all_triangles {
+            index.facet_of_slot = (0..facet_count as u32)
+                .flat_map(|f| index.range(f).map(move |_| f))
+                .collect();
+            for f in 0..facet_count as u32 {
+                if index.range(f).len() > SCAN_LIMIT {
+                    let large = index.range(f).map(|s| ((f, corners[s]), s as u32));
+                    index.slot_in_large.extend(large);
+                }
             }
         }
+        index
     }
-    let slot_of = |f: u32, l: u32| {
-        let facet = range(f);
-        if all_triangles {
+
+    /// The corner slots of facet `f`.
+    #[inline]
+    fn range(&self, f: u32) -> Range<usize> {
+        if self.all_triangles {
+            3 * f as usize..3 * f as usize + 3
+        } else {
+            self.offsets[f as usize] as usize..self.offsets[f as usize + 1] as usize
+        }
+    }
+
+    /// The facet that corner slot `slot` belongs to.
+    #[inline]
+    fn facet_of(&self, slot: usize) -> u32 {
+        if self.all_triangles {
+            (slot / 3) as u32
+        } else {
+            self.facet_of_slot[slot]
+        }
+    }
+
+    /// The slot of corner `l` in facet `f` (which has it).
+    #[inline]
+    fn slot_of(&self, f: u32, l: u32) -> usize {
+        let facet = self.range(f);
+        let corners = self.corners;
+        if self.all_triangles {
             // Branch-free: which of the three corners is l is unpredictable.
             let s = facet.start;
             s + usize::from(corners[s + 1] == l) + 2 * usize::from(corners[s + 2] == l)
@@ -296,12 +342,26 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
                 .find(|&s| corners[s] == l)
                 .expect("bug: facet across an edge does not contain the edge's corner")
         } else {
-            slot_in_large[&(f, l)] as usize
+            self.slot_in_large[&(f, l)] as usize
         }
-    };
+    }
+}
 
-    // Vertex number of every facet, given when the walk first meets it.
-    let mut vertex_of = vec![UNSET; facet_count];
+/// Walk every non-empty cell counter-clockwise around its point, facet to facet across the hull
+/// edges, writing its vertices and neighbours; a facet becomes a vertex (its outward normal,
+/// numbered in order) when the walk first meets it.
+fn walk_cells(
+    diagram: &mut Diagram,
+    generators: &[u32],
+    index: &FacetIndex,
+    across: &[u32],
+    points: &[DualPoint],
+    first_slot: &[u32],
+) {
+    let corners = index.corners;
+    diagram.cell_vertices = Vec::with_capacity(corners.len());
+    diagram.cell_neighbors = Vec::with_capacity(corners.len());
+    let mut vertex_of = vec![UNSET; index.offsets.len() - 1];
     for (l, &start_slot) in first_slot.iter().enumerate() {
         if start_slot == UNSET {
             continue;
@@ -309,20 +369,14 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         let (l, start_slot) = (l as u32, start_slot as usize);
         let cell = diagram.cell_offsets[l as usize] as usize
             ..diagram.cell_offsets[l as usize + 1] as usize;
-        let start_facet = facet_of(start_slot);
+        let start_facet = index.facet_of(start_slot);
         let (mut f, mut slot) = (start_facet, start_slot);
         for _ in cell {
-            let facet = range(f);
+            let facet = index.range(f);
             if vertex_of[f as usize] == UNSET {
                 vertex_of[f as usize] = diagram.vertices.len() as u32;
-                let m = facet.len();
-                let corner = |k: usize| corners[facet.start + k * m / 3] as usize;
-                let (a, b, c) = (corner(0), corner(1), corner(2));
-                let rows = || [a, b, c].map(|l| *diagram.plane(generators[l]));
-                diagram.vertices.push(
-                    plane_normal_of_points([&points[a], &points[b], &points[c]], rows)
-                        .expect("bug: a facet's corners are collinear"),
-                );
+                let vertex = facet_normal(diagram, generators, points, &corners[facet.clone()]);
+                diagram.vertices.push(vertex);
             }
             // The corner before l in facet f: the hull edge (previous -> l) leads to the next
             // facet counter-clockwise around l, across the Voronoi edge between the cells of l
@@ -337,7 +391,7 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
                 .cell_neighbors
                 .push(generators[corners[before] as usize]);
             f = across[before];
-            slot = slot_of(f, l);
+            slot = index.slot_of(f, l);
             debug_assert_eq!(
                 corners[slot], l,
                 "bug: next facet does not contain the corner"
@@ -350,9 +404,28 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         );
     }
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
-    // The areas, cell by cell in parallel (the walk above fixed everything they read).
+}
+
+/// The Voronoi vertex of the facet with corners `facet` (local ids): its outward unit normal,
+/// from three corners spread around it.
+fn facet_normal(
+    diagram: &Diagram,
+    generators: &[u32],
+    points: &[DualPoint],
+    facet: &[u32],
+) -> [f64; 3] {
+    let m = facet.len();
+    let corner = |k: usize| facet[k * m / 3] as usize;
+    let (a, b, c) = (corner(0), corner(1), corner(2));
+    let rows = || [a, b, c].map(|l| *diagram.plane(generators[l]));
+    plane_normal_of_points([&points[a], &points[b], &points[c]], rows)
+        .expect("bug: a facet's corners are collinear")
+}
+
+/// The cell areas, cell by cell in parallel (the walk fixed everything they read).
+fn measure_cells(diagram: &mut Diagram, generators: &[u32]) {
     let mut areas = std::mem::take(&mut diagram.cell_area);
-    areas[..local_count]
+    areas[..generators.len()]
         .par_chunks_mut(AREAS_PER_TASK)
         .enumerate()
         .for_each(|(chunk, areas)| {
@@ -367,15 +440,20 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
             }
         });
     diagram.cell_area = areas;
-    let edge_count = corners.len() / 2;
-    drop((corners, across, vertex_of, points, first_slot));
-    drop((facet_of_slot, slot_in_large));
+}
 
-    // Edges sorted by generators. Edge [i, j] (i < j) comes from cell i: the cells are read in
-    // generator order, each emitting its own edges sorted by j. The reads jump around but do
-    // not depend on each other, and a prefetch runs ahead of them (the cells of the generator
-    // `AHEAD` places on, its range `AHEAD / 2` places on, once the range is in cache).
-    const AHEAD: usize = 16;
+/// How many generators ahead [`write_edges`] prefetches a cell's range (and half as many ahead,
+/// its entries).
+const EDGE_PREFETCH_AHEAD: usize = 16;
+
+/// The edge list, sorted by generators. Edge `[i, j]` (`i < j`) comes from cell `i`: the cells
+/// are read in generator order, each emitting its own edges sorted by `j`. The reads jump
+/// around but do not depend on each other, and a prefetch runs ahead of them (the range of the
+/// generator [`EDGE_PREFETCH_AHEAD`] places on, its entries half as far on, once the range is
+/// in cache).
+fn write_edges(diagram: &mut Diagram, edge_count: usize) {
+    const AHEAD: usize = EDGE_PREFETCH_AHEAD;
+    let n = diagram.len();
     diagram.edges.reserve(edge_count);
     let position = |i: usize| diagram.cell_position[i] as usize;
     let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
