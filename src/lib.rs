@@ -93,6 +93,7 @@ mod prefetch;
 mod properties;
 #[cfg(feature = "cli")]
 mod render;
+mod tiles;
 pub mod union;
 mod vector;
 
@@ -166,10 +167,7 @@ pub fn diagram(caps: &[Cap], method: Method) -> Result<Diagram, Error> {
 
 /// The diagram of prepared planes (at least one), built by `method`.
 pub(crate) fn diagram_of_planes(planes: planes::Planes, method: Method) -> Diagram {
-    let complex = match method {
-        Method::Clip => clip::dual_complex(&planes),
-        Method::Hull => hull::dual_complex(&planes),
-    };
+    let complex = tiles::dual_complex(&planes, method);
     diagram::build(planes, complex, method)
 }
 

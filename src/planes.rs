@@ -135,6 +135,22 @@ impl Planes {
     }
 }
 
+/// The planes `indices` (each once) sorted along a Hilbert curve on the cube map of their
+/// centres, equal keys in the order of `indices`: the local ids of [`SpatialOrder`].
+pub fn curve_order(planes: &Planes, indices: &[u32]) -> Vec<u32> {
+    // Keys are computed in input order (sequential reads of the rows, in parallel chunks); the
+    // radix sort is stable, so equal keys keep input order.
+    let mut keyed: Vec<(u32, u32)> = indices
+        .par_iter()
+        .map(|&i| {
+            let row = planes.row(i);
+            (cube_hilbert_key([row[0], row[1], row[2]]), i)
+        })
+        .collect();
+    radsort::sort_by_key(&mut keyed, |&(key, _)| key);
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
 /// The distinct planes in a spatial order, with an insertion order over it.
 ///
 /// Both construction algorithms number their points by position in `generators` (local ids):
@@ -157,17 +173,7 @@ impl SpatialOrder {
     /// The spatial order of the planes `indices` (each once), with an insertion order seeded by
     /// `seed`.
     pub fn new(planes: &Planes, indices: &[u32], seed: u64) -> SpatialOrder {
-        // Keys are computed in input order (sequential reads of the rows, in parallel
-        // chunks); the radix sort is stable, so equal keys keep input order.
-        let mut keyed: Vec<(u32, u32)> = indices
-            .par_iter()
-            .map(|&i| {
-                let row = planes.row(i);
-                (cube_hilbert_key([row[0], row[1], row[2]]), i)
-            })
-            .collect();
-        radsort::sort_by_key(&mut keyed, |&(key, _)| key);
-        let generators: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        let generators = curve_order(planes, indices);
         let insertion = biased_rounds(generators.len(), seed);
         SpatialOrder {
             generators,

@@ -78,3 +78,37 @@ fn outputs_do_not_depend_on_the_thread_count() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Above the size where the construction is split into tiles, the diagram and the summary's
+/// counts are still the same for every thread count, and both methods give the same arrays.
+#[test]
+fn split_construction_does_not_depend_on_the_thread_count() {
+    let dir = std::env::temp_dir().join(format!("slvd-threads-split-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let caps = dir.join("equal.npy").to_str().unwrap().to_string();
+    slvd(1, &["gen", "equal", "250000", "-o", &caps]);
+    let run = |threads: usize, method: &str, format: &str| {
+        slvd(
+            threads,
+            &[
+                "diagram",
+                &caps,
+                "--method",
+                method,
+                "--format",
+                format,
+                "--radius-unit",
+                "rad",
+            ],
+        )
+    };
+    let arrays = run(1, "hull", "npz");
+    assert!(arrays.len() > 1000);
+    assert!(arrays == run(2, "hull", "npz"), "hull npz with 2 threads");
+    assert!(arrays == run(2, "clip", "npz"), "clip npz with 2 threads");
+    for method in ["clip", "hull"] {
+        let one = fallbacks(&run(1, method, "summary"));
+        assert_eq!(one, fallbacks(&run(2, method, "summary")), "{method}");
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

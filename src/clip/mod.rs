@@ -38,8 +38,15 @@ use polytope::Polytope;
 const ORDER_SEED: u64 = 0x5ca1_ab1e_c11f_0001;
 
 /// The face structure of conv(G*) of the distinct planes of `planes`, found by clipping.
+#[cfg(test)]
 pub fn dual_complex(planes: &Planes) -> DualComplex {
-    let order = SpatialOrder::new(planes, &planes.distinct(), ORDER_SEED);
+    dual_complex_of(planes, &planes.distinct())
+}
+
+/// The face structure of conv(G*) of the planes `distinct` (distinct planes of `planes`, each
+/// once, at least one), found by clipping, whatever the other planes are.
+pub fn dual_complex_of(planes: &Planes, distinct: &[u32]) -> DualComplex {
+    let order = SpatialOrder::new(planes, distinct, ORDER_SEED);
     // Planes are numbered by local id from here on; the flat cases, rare and small in work,
     // run on generators.
     let rows = order.rows(planes);

@@ -31,15 +31,21 @@ const ORDER_SEED: u64 = 0x5eed_4a11_c0de_0002;
 
 /// The face structure of conv(G*) of the distinct planes of `planes` (duplicates are already
 /// grouped by [`Planes`]; only owners appear in the result).
+#[cfg(test)]
 pub fn dual_complex(planes: &Planes) -> DualComplex {
-    let distinct = planes.distinct();
+    dual_complex_of(planes, &planes.distinct())
+}
+
+/// The face structure of conv(G*) of the planes `distinct` (distinct planes of `planes`, each
+/// once, at least one), whatever the other planes are.
+pub fn dual_complex_of(planes: &Planes, distinct: &[u32]) -> DualComplex {
     assert!(!distinct.is_empty(), "bug: dual_complex of no planes");
     if distinct.len() == 1 {
         return DualComplex::Point {
             generator: distinct[0],
         };
     }
-    let order = SpatialOrder::new(planes, &distinct, ORDER_SEED);
+    let order = SpatialOrder::new(planes, distinct, ORDER_SEED);
     let rows = order.rows(planes);
     let row = |l: u32| &rows[l as usize];
     let insertion = &order.insertion;

@@ -3,7 +3,7 @@
 //! (`tests/common`), which use only the public API.
 
 #[path = "../../tests/common/mod.rs"]
-mod common;
+pub(crate) mod common;
 
 mod builder;
 mod queries;
