@@ -55,6 +55,7 @@ impl Method {
 
 /// An edge of the diagram: an arc of the bisector great circle of two cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct Edge {
     /// The two cells, `cells[0] < cells[1]`.
     pub cells: [u32; 2],
