@@ -225,10 +225,14 @@ impl Circle {
 ///   versines, `vers r_a + vers d - vers r_b - vers r_a vers d`, so nothing cancels for small
 ///   caps; its error grows like `u sin r_a / sin d`;
 /// - from the bisector plane `x . m = 0`, `m = c_a t_b - c_b t_a` (taken from the rows to
-///   about an ulp, see [`bisector_normal`]), whose part across `o` is `-|m_perp| e1`:
-///   `cos psi = (m . o) cos r_a / (sin r_a |m_perp|)`, with an error like `u / sin r_a`. This
-///   one is used when the centres are much closer than the radius, `sin d < sin^2 r_a`, where
-///   the first loses everything (nearly coincident circles).
+///   about an ulp, see [`bisector_normal`]): its part along `o` is `m . o = |c_a| |c_b|
+///   (cos r_b - cos r_a cos d)`, the numerator above without cancellation, and with
+///   `|c_a x c_b| = |c_a| |c_b| sin d`, `cos psi = (m . o) / (sin r_a |c_a x c_b|)`, with an
+///   error like `u / sin r_a`. This one is used when the centres are much closer than the
+///   radius, `sin d < sin^2 r_a`, where the first loses everything (nearly coincident
+///   circles). The part of `m` across `o`, `t_a |c_a x c_b| / |c_a|`, is never formed as
+///   `m - (m . o) o`: that difference cancels when `t_a` is tiny (radii next to 90 degrees),
+///   where the bisector nearly coincides with circle `a`'s plane.
 fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
     let (ca, cb) = (Circle::of(a), Circle::of(b));
     let (va, vb) = (centre(a), centre(b));
@@ -237,9 +241,7 @@ fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
     let sin_d = n.norm() / scale;
     let cos_psi = if sin_d < ca.sin_r * ca.sin_r {
         let m = v3(bisector_normal(a, b));
-        let along = m.dot(&ca.axis);
-        let across = (m - ca.axis * along).norm();
-        along * ca.cos_r / (ca.sin_r * across)
+        m.dot(&ca.axis) / (ca.sin_r * n.norm())
     } else {
         let cos_d = va.dot(&vb) / scale;
         let vers_d = if cos_d > 0.0 {

@@ -274,3 +274,75 @@ fn union_does_not_depend_on_the_method() {
         }
     }
 }
+
+/// The area of the union of `caps` (centre, radius in rad) by seeded Monte Carlo with plain
+/// f64 dot products: an oracle independent of the diagram and of the union's geometry.
+fn sampled_union_area(caps: &[([f64; 3], f64)], samples: usize, seed: u64) -> f64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let unit: Vec<([f64; 3], f64)> = caps
+        .iter()
+        .map(|&(c, r)| {
+            let n = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            (c.map(|x| x / n), r.cos())
+        })
+        .collect();
+    let mut hits = 0usize;
+    for _ in 0..samples {
+        // Archimedes: z uniform in [-1, 1] and a uniform longitude give a uniform direction.
+        let z: f64 = rng.gen_range(-1.0..1.0);
+        let phi: f64 = rng.gen_range(0.0..2.0 * PI);
+        let s = (1.0 - z * z).sqrt();
+        let u = [s * phi.cos(), s * phi.sin(), z];
+        hits += usize::from(
+            unit.iter()
+                .any(|(c, t)| u[0] * c[0] + u[1] * c[1] + u[2] * c[2] >= *t),
+        );
+    }
+    4.0 * PI * hits as f64 / samples as f64
+}
+
+/// A cap one ulp below 90 degrees with two caps crossing it (found by the property tests):
+/// the crossing points of the near-hemisphere's circle were built from a cancelling
+/// difference, its piece came out as 4 pi, and the area as 13.33 sr instead of about 7.05.
+/// Also random sets with one or two such caps, against Monte Carlo (standard deviation at
+/// most 0.02 sr; the bound is five of them).
+#[test]
+fn union_with_a_near_hemisphere_matches_sampling() {
+    let found = [
+        ([2.0, 1.0, -1.0], 0.7701505370019974),
+        ([2.0, -2.0, 1.0], 1.0469752262984238),
+        ([2.0, -2.0, -2.0], FRAC_PI_2.next_down()),
+    ];
+    let mut sets = vec![found.to_vec()];
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for case in 0..30 {
+        let n = rng.gen_range(2..6);
+        let set: Vec<([f64; 3], f64)> = (0..n)
+            .map(|k| {
+                let r = if k == 0 || (case % 3 == 0 && k == 1) {
+                    FRAC_PI_2.next_down()
+                } else {
+                    rng.gen_range(0.05..1.5)
+                };
+                (random_unit(&mut rng), r)
+            })
+            .collect();
+        sets.push(set);
+    }
+    for (case, set) in sets.iter().enumerate() {
+        let caps: Vec<Cap> = set
+            .iter()
+            .map(|&(c, r)| Cap::from_vector(c, r, RAD).unwrap())
+            .collect();
+        let expected = sampled_union_area(set, 100_000, case as u64);
+        for method in [Method::Clip, Method::Hull] {
+            let d = build(&caps, method);
+            let area = union_boundary(&d).area;
+            let sum: f64 = cap_contributions(&d).iter().sum();
+            assert!(
+                (area - expected).abs() < 0.1 && (sum - area).abs() < 1e-12,
+                "case {case} ({method:?}): area {area}, contributions {sum}, sampled {expected}"
+            );
+        }
+    }
+}
