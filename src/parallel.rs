@@ -38,6 +38,19 @@ pub(crate) fn map_chunks<T: Send>(
     out
 }
 
+/// `f(range)` for consecutive ranges of at most `chunk` indices covering `0..len`: one result
+/// per range, in order.
+pub(crate) fn per_chunk<T: Send>(
+    len: usize,
+    chunk: usize,
+    f: impl Fn(Range<usize>) -> T + Sync,
+) -> Vec<T> {
+    let chunk = chunk.max(1);
+    map_chunks(len.div_ceil(chunk), 1, |c, out| {
+        out.extend(c.map(|c| f(c * chunk..((c + 1) * chunk).min(len))))
+    })
+}
+
 /// `f(i)` for every `i` in `0..len`, in order, computed in chunks of `chunk` indices.
 pub(crate) fn map_indices<T: Send>(
     len: usize,

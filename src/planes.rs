@@ -114,6 +114,11 @@ impl Planes {
         &self.rows
     }
 
+    /// The planes' rows, by row, without the rest.
+    pub fn into_rows(self) -> Vec<Row> {
+        self.rows
+    }
+
     /// The first row with the same plane as row `i` (`i` itself unless `i` is a duplicate).
     pub fn owner(&self, i: u32) -> u32 {
         self.owner[i as usize]
@@ -157,17 +162,10 @@ impl SpatialOrder {
     /// The spatial order of the planes `indices` (each once), with an insertion order seeded by
     /// `seed`.
     pub fn new(planes: &Planes, indices: &[u32], seed: u64) -> SpatialOrder {
-        // Keys are computed in input order (sequential reads of the rows, in parallel
-        // chunks); the radix sort is stable, so equal keys keep input order.
-        let mut keyed: Vec<(u32, u32)> = indices
-            .par_iter()
-            .map(|&i| {
-                let row = planes.row(i);
-                (cube_hilbert_key([row[0], row[1], row[2]]), i)
-            })
-            .collect();
-        radsort::sort_by_key(&mut keyed, |&(key, _)| key);
-        let generators: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        let generators = hilbert_order(indices, |i| {
+            let row = planes.row(i);
+            [row[0], row[1], row[2]]
+        });
         let insertion = biased_rounds(generators.len(), seed);
         SpatialOrder {
             generators,
@@ -187,6 +185,23 @@ impl SpatialOrder {
             .map(|&l| self.generators[l as usize])
             .collect()
     }
+}
+
+/// `indices` sorted along a Hilbert curve on the cube map of `direction(i)` (any vector: a
+/// zero or non-finite one gets some place), equal keys in the given order. Speed only: callers
+/// use it to bring near directions to near positions.
+pub(crate) fn hilbert_order(
+    indices: &[u32],
+    direction: impl Fn(u32) -> [f64; 3] + Sync,
+) -> Vec<u32> {
+    // Keys are computed in the given order (sequential reads, in parallel chunks); the radix
+    // sort is stable.
+    let mut keyed: Vec<(u32, u32)> = indices
+        .par_iter()
+        .map(|&i| (cube_hilbert_key(direction(i)), i))
+        .collect();
+    radsort::sort_by_key(&mut keyed, |&(key, _)| key);
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 /// The ids `0..len` in biased randomised rounds: each id joins round `k` from the end with

@@ -28,11 +28,14 @@
 
 use super::{Diagram, Edge};
 use crate::cap::Cap;
-use crate::planes::{Planes, SpatialOrder};
+use crate::parallel::{map_chunks, map_indices, per_chunk};
+use crate::planes::{hilbert_order, Planes};
 use crate::predicates::{
     compare_proximity, orient3_minors_vanish, orient4, plane_normal, InteriorReference, Row, Sign,
 };
+use std::borrow::Cow;
 use std::fmt;
+use std::ops::Range;
 
 /// The default distance allowed between a given vertex coordinate and the exact vertex
 /// (Euclidean, on unit vectors): this crate's own coordinates are far closer.
@@ -41,8 +44,9 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-9;
 /// At most this many violations are listed; the rest are counted.
 const LISTED: usize = 20;
 
-/// Seed of the spatial orders (speed only).
-const ORDER_SEED: u64 = 0x5eed_cafe;
+/// Items (vertices, edges, cells, caps) per piece of work of the checks that run in parallel.
+/// Fixed, so that the violations and their order never depend on the number of threads.
+const CHUNK: usize = 2048;
 
 /// Claims with at least this many cells are checked in a spatial order first (speed only).
 const SPATIAL_ORDER_FROM: usize = 20_000;
@@ -131,14 +135,13 @@ impl ClaimedDiagram {
         let owner: Vec<u32> = (0..planes.len() as u32).map(|k| planes.owner(k)).collect();
         if self.len() >= spatial_from {
             if let Some((claim, rows, owner)) = self.in_spatial_order(&planes, &owner) {
-                let certificate =
-                    Checker::new(&claim, Planes::from_rows(rows), owner, tolerance).run();
+                let certificate = Checker::new(&claim, rows, owner, tolerance, true).run();
                 if certificate.is_certified() {
                     return certificate;
                 }
             }
         }
-        Checker::new(self, planes, owner, tolerance).run()
+        Checker::new(self, planes.into_rows(), owner, tolerance, false).run()
     }
 
     /// The same claim with its cells renumbered along a Hilbert curve of the caps' centres and
@@ -169,80 +172,107 @@ impl ClaimedDiagram {
             return None;
         }
         let all: Vec<u32> = (0..n as u32).collect();
-        let order = SpatialOrder::new(planes, &all, ORDER_SEED).generators;
-        let mut new_cell = vec![0u32; n];
-        for (l, &g) in order.iter().enumerate() {
-            new_cell[g as usize] = l as u32;
-        }
-        let mut new_vertex = vec![u32::MAX; v];
-        let mut old_vertex = Vec::with_capacity(v);
-        for &g in &order {
-            for &w in self.vertices_of(g) {
-                if new_vertex[w as usize] == u32::MAX {
-                    new_vertex[w as usize] = old_vertex.len() as u32;
-                    old_vertex.push(w);
+        let order = hilbert_order(&all, |g| {
+            let row = planes.row(g);
+            [row[0], row[1], row[2]]
+        });
+        let inverse = |order: &[u32]| {
+            let mut new = vec![0u32; order.len()];
+            for (l, &g) in order.iter().enumerate() {
+                new[g as usize] = l as u32;
+            }
+            new
+        };
+        let new_cell = inverse(&order);
+        // Vertices along the same curve, by their given coordinates (any coordinates will do:
+        // the order is for speed only).
+        let all_vertices: Vec<u32> = (0..v as u32).collect();
+        let old_vertex = hilbert_order(&all_vertices, |w| self.vertices[w as usize]);
+        let new_vertex = inverse(&old_vertex);
+        let lengths = |offsets: &[u32]| -> Vec<u32> {
+            let mut out = Vec::with_capacity(n + 1);
+            out.push(0u32);
+            let mut total = 0;
+            for &g in &order {
+                total += offsets[g as usize + 1] - offsets[g as usize];
+                out.push(total);
+            }
+            out
+        };
+        let claim = ClaimedDiagram {
+            vertices: map_indices(v, CHUNK, |w| self.vertices[old_vertex[w] as usize]),
+            vertex_offsets: lengths(&self.vertex_offsets),
+            cell_vertices: map_chunks(n, CHUNK, |range, out| {
+                for &g in &order[range] {
+                    out.extend(self.vertices_of(g).iter().map(|&w| new_vertex[w as usize]));
                 }
-            }
-        }
-        for w in 0..v as u32 {
-            if new_vertex[w as usize] == u32::MAX {
-                new_vertex[w as usize] = old_vertex.len() as u32;
-                old_vertex.push(w);
-            }
-        }
-        let mut claim = ClaimedDiagram::new(
-            old_vertex
-                .iter()
-                .map(|&w| self.vertices[w as usize])
-                .collect(),
-        );
-        let (mut vertices, mut neighbors) = (Vec::new(), Vec::new());
-        for &g in &order {
-            if !self.nonempty[g as usize] {
-                claim.push_cell(None);
-                continue;
-            }
-            vertices.clear();
-            vertices.extend(self.vertices_of(g).iter().map(|&w| new_vertex[w as usize]));
-            neighbors.clear();
-            neighbors.extend(self.neighbors_of(g).iter().map(|&j| new_cell[j as usize]));
-            claim.push_cell(Some((&vertices, &neighbors)));
-        }
-        claim.set_edges(
-            self.edges
-                .iter()
-                .map(|e| {
-                    let [a, b] = e.cells.map(|c| new_cell[c as usize]);
-                    let ends = e.vertices.map(|ends| ends.map(|w| new_vertex[w as usize]));
-                    // Endpoints run counter-clockwise around the smaller cell, which may now be
-                    // the other one.
-                    if a < b {
-                        Edge {
-                            cells: [a, b],
-                            vertices: ends,
-                        }
-                    } else {
-                        Edge {
-                            cells: [b, a],
-                            vertices: ends.map(|[x, y]| [y, x]),
-                        }
-                    }
-                })
-                .collect(),
-        );
-        claim.set_duplicates(
-            self.duplicates
+            }),
+            neighbor_offsets: lengths(&self.neighbor_offsets),
+            cell_neighbors: map_chunks(n, CHUNK, |range, out| {
+                for &g in &order[range] {
+                    out.extend(self.neighbors_of(g).iter().map(|&j| new_cell[j as usize]));
+                }
+            }),
+            nonempty: order.iter().map(|&g| self.nonempty[g as usize]).collect(),
+            edges: renumbered_edges(&self.edges, &new_cell, &new_vertex),
+            duplicates: self
+                .duplicates
                 .iter()
                 .map(|pair| pair.map(|k| new_cell[k as usize]))
                 .collect(),
-        );
-        let rows = order.iter().map(|&g| *planes.row(g)).collect();
-        let owner = order
-            .iter()
-            .map(|&g| new_cell[owner[g as usize] as usize])
-            .collect();
+        };
+        let rows = map_indices(n, CHUNK, |l| *planes.row(order[l]));
+        let owner = map_indices(n, CHUNK, |l| new_cell[owner[order[l] as usize] as usize]);
         Some((claim, rows, owner))
     }
+}
+
+/// The edges under new cell and vertex numbers, sorted by cells (a counting sort on the first
+/// cell, then the few edges of each cell), endpoints counter-clockwise around the new smaller
+/// cell. Indices must be in range and every edge's cells distinct.
+fn renumbered_edges(edges: &[Edge], new_cell: &[u32], new_vertex: &[u32]) -> Vec<Edge> {
+    let renumber = |e: &Edge| {
+        let [a, b] = e.cells.map(|c| new_cell[c as usize]);
+        let ends = e.vertices.map(|ends| ends.map(|w| new_vertex[w as usize]));
+        // Endpoints run counter-clockwise around the smaller cell, which may now be the other.
+        if a < b {
+            Edge {
+                cells: [a, b],
+                vertices: ends,
+            }
+        } else {
+            Edge {
+                cells: [b, a],
+                vertices: ends.map(|[x, y]| [y, x]),
+            }
+        }
+    };
+    let mut start = vec![0u32; new_cell.len() + 1];
+    for e in edges {
+        let first = new_cell[e.cells[0] as usize].min(new_cell[e.cells[1] as usize]);
+        start[first as usize + 1] += 1;
+    }
+    for c in 0..new_cell.len() {
+        start[c + 1] += start[c];
+    }
+    let mut sorted = vec![
+        Edge {
+            cells: [0, 0],
+            vertices: None,
+        };
+        edges.len()
+    ];
+    let mut fill = start.clone();
+    for e in edges {
+        let e = renumber(e);
+        let slot = &mut fill[e.cells[0] as usize];
+        sorted[*slot as usize] = e;
+        *slot += 1;
+    }
+    for c in 0..new_cell.len() {
+        sorted[start[c] as usize..start[c + 1] as usize].sort_unstable_by_key(|e| e.cells);
+    }
+    sorted
 }
 
 impl From<&Diagram> for ClaimedDiagram {
@@ -376,69 +406,107 @@ enum Shape {
     Polytope,
 }
 
+/// Violations in the order found: the first [`LISTED`] in full, the others counted.
+#[derive(Default)]
+struct Flaws {
+    listed: Vec<Flaw>,
+    count: usize,
+}
+
+impl Flaws {
+    fn report(&mut self, kind: FlawKind, message: String) {
+        self.count += 1;
+        if self.listed.len() < LISTED {
+            self.listed.push(Flaw { kind, message });
+        }
+    }
+
+    /// Append the violations found after these.
+    fn extend(&mut self, later: Flaws) {
+        self.count += later.count;
+        let room = LISTED - self.listed.len();
+        self.listed.extend(later.listed.into_iter().take(room));
+    }
+}
+
 struct Checker<'a> {
     claim: &'a ClaimedDiagram,
     /// The caps' planes, numbered as the claim's cells.
-    planes: Planes,
+    rows: Vec<Row>,
     /// The row each row repeats (itself unless a duplicate), numbered as the claim's cells.
     owner: Vec<u32>,
+    /// Whether the cells are numbered in a spatial order already (speed only).
+    spatial: bool,
     tolerance: f64,
     counts: CertifiedCounts,
-    violations: Vec<Flaw>,
-    violation_count: usize,
+    flaws: Flaws,
     /// Corners of every vertex (facet), counter-clockwise: `(cell, index of the vertex in the
     /// cell's list)`, vertex `w` owning `corners[corner_offsets[w]..corner_offsets[w + 1]]`.
     corner_offsets: Vec<u32>,
     corners: Vec<(u32, u32)>,
     /// The edges the cells imply, sorted, endpoints counter-clockwise around `cells[0]`.
     implied: Vec<Edge>,
-    /// Buffers for the corners of one vertex.
-    scratch_cells: Vec<u32>,
-    scratch_rows: Vec<Row>,
 }
 
 impl<'a> Checker<'a> {
     fn new(
         claim: &'a ClaimedDiagram,
-        planes: Planes,
+        rows: Vec<Row>,
         owner: Vec<u32>,
         tolerance: f64,
+        spatial: bool,
     ) -> Checker<'a> {
         Checker {
             claim,
             counts: CertifiedCounts {
-                caps: planes.len(),
+                caps: rows.len(),
                 vertices: claim.vertices.len(),
                 edges: claim.edges.len(),
                 tolerance,
                 ..CertifiedCounts::default()
             },
-            planes,
+            rows,
             owner,
+            spatial,
             tolerance,
-            violations: Vec::new(),
-            violation_count: 0,
+            flaws: Flaws::default(),
             corner_offsets: Vec::new(),
             corners: Vec::new(),
             implied: Vec::new(),
-            scratch_cells: Vec::new(),
-            scratch_rows: Vec::new(),
         }
     }
 
     fn report(&mut self, kind: FlawKind, message: String) {
-        self.violation_count += 1;
-        if self.violations.len() < LISTED {
-            self.violations.push(Flaw { kind, message });
-        }
+        self.flaws.report(kind, message);
     }
 
     fn clean(&self) -> bool {
-        self.violation_count == 0
+        self.flaws.count == 0
+    }
+
+    /// `check(range, flaws)` for chunks of `0..len` in parallel, each returning a count; the
+    /// violations are added in index order and the sum of the counts is returned.
+    fn in_parallel(
+        &mut self,
+        len: usize,
+        check: impl Fn(&Self, Range<usize>, &mut Flaws) -> usize + Sync,
+    ) -> usize {
+        let this = &*self;
+        let parts = per_chunk(len, CHUNK, |range| {
+            let mut flaws = Flaws::default();
+            let counted = check(this, range, &mut flaws);
+            (flaws, counted)
+        });
+        let mut total = 0;
+        for (flaws, counted) in parts {
+            self.flaws.extend(flaws);
+            total += counted;
+        }
+        total
     }
 
     fn row(&self, i: u32) -> &Row {
-        self.planes.row(i)
+        &self.rows[i as usize]
     }
 
     /// Whether row `k` repeats no other row.
@@ -450,8 +518,8 @@ impl<'a> Checker<'a> {
         self.run_checks();
         Certificate {
             counts: self.counts,
-            violations: self.violations,
-            violation_count: self.violation_count,
+            violations: self.flaws.listed,
+            violation_count: self.flaws.count,
         }
     }
 
@@ -491,12 +559,12 @@ impl<'a> Checker<'a> {
     fn check_structure(&mut self) -> Option<Shape> {
         let claim = self.claim;
         let n = claim.len();
-        if n != self.planes.len() {
+        if n != self.rows.len() {
             self.report(
                 FlawKind::Structure,
                 format!(
                     "the diagram has {n} cells but the input has {} caps",
-                    self.planes.len()
+                    self.rows.len()
                 ),
             );
             return None;
@@ -688,61 +756,68 @@ impl<'a> Checker<'a> {
             let vertices = claim.vertices_of(i);
             [vertices[k], vertices[(k + 1) % vertices.len()]]
         };
-        let mut implied = Vec::with_capacity(claim.cell_neighbors.len() / 2);
-        let mut own: Vec<Edge> = Vec::new();
-        for i in 0..claim.len() as u32 {
-            own.clear();
-            for (k, &j) in claim.neighbors_of(i).iter().enumerate() {
-                let Some(twin) = claim.neighbors_of(j).iter().position(|&x| x == i) else {
-                    self.report(
-                        FlawKind::Edge,
-                        format!(
-                            "cell {i} lists cell {j} as a neighbour, but cell {j} does not list \
-                             cell {i}"
-                        ),
-                    );
-                    continue;
-                };
-                if j < i {
-                    continue;
+        let parts = per_chunk(claim.len(), CHUNK, |range| {
+            let mut flaws = Flaws::default();
+            let mut implied = Vec::with_capacity(range.len() * 3);
+            for i in range.start as u32..range.end as u32 {
+                let first = implied.len();
+                for (k, &j) in claim.neighbors_of(i).iter().enumerate() {
+                    let Some(twin) = claim.neighbors_of(j).iter().position(|&x| x == i) else {
+                        flaws.report(
+                            FlawKind::Edge,
+                            format!(
+                                "cell {i} lists cell {j} as a neighbour, but cell {j} does not \
+                                 list cell {i}"
+                            ),
+                        );
+                        continue;
+                    };
+                    if j < i {
+                        continue;
+                    }
+                    let (seen_low, seen_high) = (ends(i, k), ends(j, twin));
+                    if seen_low == seen_high {
+                        flaws.report(
+                            FlawKind::Edge,
+                            format!(
+                                "cells {i} and {j} both run their common edge from vertex {} to \
+                                 vertex {}: one of them is oriented clockwise (its vertex list \
+                                 is reversed)",
+                                seen_low[0], seen_low[1]
+                            ),
+                        );
+                    } else if seen_low != [seen_high[1], seen_high[0]] {
+                        flaws.report(
+                            FlawKind::Edge,
+                            format!(
+                                "cells {i} and {j} disagree on their common edge: cell {i} runs \
+                                 it from vertex {} to {}, cell {j} from {} to {}",
+                                seen_low[0], seen_low[1], seen_high[0], seen_high[1]
+                            ),
+                        );
+                    }
+                    implied.push(Edge {
+                        cells: [i, j],
+                        vertices: Some(seen_low),
+                    });
                 }
-                let (seen_low, seen_high) = (ends(i, k), ends(j, twin));
-                if seen_low == seen_high {
-                    self.report(
-                        FlawKind::Edge,
-                        format!(
-                            "cells {i} and {j} both run their common edge from vertex {} to \
-                             vertex {}: one of them is oriented clockwise (its vertex list is \
-                             reversed)",
-                            seen_low[0], seen_low[1]
-                        ),
-                    );
-                } else if seen_low != [seen_high[1], seen_high[0]] {
-                    self.report(
-                        FlawKind::Edge,
-                        format!(
-                            "cells {i} and {j} disagree on their common edge: cell {i} runs it \
-                             from vertex {} to {}, cell {j} from {} to {}",
-                            seen_low[0], seen_low[1], seen_high[0], seen_high[1]
-                        ),
-                    );
-                }
-                own.push(Edge {
-                    cells: [i, j],
-                    vertices: Some(seen_low),
-                });
+                implied[first..].sort_unstable_by_key(|e| e.cells);
             }
-            own.sort_unstable_by_key(|e| e.cells);
-            implied.extend_from_slice(&own);
+            (implied, flaws)
+        });
+        let mut implied = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
+        for (edges, flaws) in parts {
+            implied.extend_from_slice(&edges);
+            self.flaws.extend(flaws);
         }
         self.implied = implied;
     }
 
     /// The claimed edge list equals the implied one.
     fn check_edge_list(&mut self) {
-        let mut claimed = self.claim.edges.clone();
+        let mut claimed = Cow::Borrowed(self.claim.edges.as_slice());
         if !claimed.is_sorted_by_key(|e| e.cells) {
-            claimed.sort_unstable_by_key(|e| e.cells);
+            claimed.to_mut().sort_unstable_by_key(|e| e.cells);
         }
         let implied = std::mem::take(&mut self.implied);
         let (mut a, mut b) = (0, 0);
@@ -913,18 +988,17 @@ impl<'a> Checker<'a> {
     }
 
     /// Compare a given vertex coordinate with the exact one.
-    fn check_coordinates(&mut self, w: u32, exact: [f64; 3]) {
+    fn check_coordinates(&self, w: u32, exact: [f64; 3], flaws: &mut Flaws) {
         let given = self.claim.vertices[w as usize];
         let distance = (0..3)
             .map(|k| (given[k] - exact[k]).powi(2))
             .sum::<f64>()
             .sqrt();
-        self.counts.coordinates += 1;
         // A NaN coordinate fails too.
         let within = distance <= self.tolerance;
         if !within {
             let cells = self.corner_list(w);
-            self.report(
+            flaws.report(
                 FlawKind::Coordinates,
                 format!(
                     "vertex {w} is given at {given:?}, but its cells ({cells}) meet at \
@@ -1095,8 +1169,11 @@ impl<'a> Checker<'a> {
             );
             return;
         }
-        self.check_coordinates(0, normal);
-        self.check_coordinates(1, normal.map(|x| -x));
+        let mut flaws = Flaws::default();
+        self.check_coordinates(0, normal, &mut flaws);
+        self.check_coordinates(1, normal.map(|x| -x), &mut flaws);
+        self.flaws.extend(flaws);
+        self.counts.coordinates += 2;
         for k in 0..self.claim.len() as u32 {
             if self.claim.nonempty[k as usize] || !self.distinct(k) {
                 continue;
@@ -1144,22 +1221,31 @@ impl<'a> Checker<'a> {
             );
             return;
         };
-        let v = self.claim.vertices.len() as u32;
-        for w in 0..v {
-            self.check_facet(w, &reference);
-        }
-        let implied = std::mem::take(&mut self.implied);
-        for edge in &implied {
-            self.check_edge_convex(edge);
-        }
-        self.implied = implied;
-        for i in 0..self.claim.len() as u32 {
-            if self.claim.nonempty[i as usize] {
-                self.check_link(i, &reference);
+        let reference = &reference;
+        let v = self.claim.vertices.len();
+        self.counts.coordinates += self.in_parallel(v, |this, range, flaws| {
+            let mut rows = Vec::new();
+            range
+                .filter(|&w| this.check_facet(w as u32, reference, &mut rows, flaws))
+                .count()
+        });
+        let edges = self.implied.len();
+        self.in_parallel(edges, |this, range, flaws| {
+            for edge in &this.implied[range] {
+                this.check_edge_convex(edge, flaws);
             }
-        }
+            0
+        });
+        self.in_parallel(self.claim.len(), |this, range, flaws| {
+            for i in range.start as u32..range.end as u32 {
+                if this.claim.nonempty[i as usize] {
+                    this.check_link(i, reference, flaws);
+                }
+            }
+            0
+        });
         if self.clean() {
-            self.check_hidden(&reference);
+            self.check_hidden(reference);
         }
     }
 
@@ -1176,39 +1262,35 @@ impl<'a> Checker<'a> {
 
     /// Vertex `w`: its corners coplanar, a strictly convex polygon counter-clockwise seen from
     /// outside with the reference strictly beneath; its coordinates.
-    fn check_facet(&mut self, w: u32, reference: &InteriorReference) {
-        // Reused buffers: this runs once per vertex.
-        let mut cells = std::mem::take(&mut self.scratch_cells);
-        let mut rows = std::mem::take(&mut self.scratch_rows);
-        cells.clear();
-        cells.extend(self.corner_cells(w));
-        rows.clear();
-        rows.extend(cells.iter().map(|&i| *self.row(i)));
-        self.check_facet_rows(w, &cells, &rows, reference);
-        self.scratch_cells = cells;
-        self.scratch_rows = rows;
-    }
-
-    fn check_facet_rows(
-        &mut self,
+    /// Returns whether the coordinates were checked.
+    fn check_facet(
+        &self,
         w: u32,
-        cells: &[u32],
-        rows: &[Row],
         reference: &InteriorReference,
-    ) {
+        rows: &mut Vec<Row>,
+        flaws: &mut Flaws,
+    ) -> bool {
+        let range =
+            self.corner_offsets[w as usize] as usize..self.corner_offsets[w as usize + 1] as usize;
+        let corners = &self.corners[range];
+        rows.clear();
+        rows.extend(corners.iter().map(|&(i, _)| *self.row(i)));
+        let cells = |k: usize| corners[k].0;
         let m = rows.len();
         // Negative: counter-clockwise seen from outside, with the reference beneath.
         let ccw = |a: usize, b: usize, c: usize| reference.orient(&rows[a], &rows[b], &rows[c]);
         if ccw(0, 1, 2) != Sign::Negative {
-            self.report(
+            flaws.report(
                 FlawKind::Vertex,
                 format!(
                     "vertex {w}: its cells {}, {}, {} do not run counter-clockwise around it \
                      (seen from outside); the cells or the vertex lists are wrong",
-                    cells[0], cells[1], cells[2]
+                    cells(0),
+                    cells(1),
+                    cells(2)
                 ),
             );
-            return;
+            return false;
         }
         for k in 3..m {
             match orient4(&rows[0], &rows[1], &rows[2], &rows[k]) {
@@ -1219,15 +1301,18 @@ impl<'a> Checker<'a> {
                     } else {
                         "is farther than the other caps there"
                     };
-                    self.report(
+                    flaws.report(
                         FlawKind::Vertex,
                         format!(
                             "vertex {w}: cells {}, {}, {} meet at one direction but cap {} {how}: \
                              the cells around vertex {w} do not meet at one point",
-                            cells[0], cells[1], cells[2], cells[k]
+                            cells(0),
+                            cells(1),
+                            cells(2),
+                            cells(k)
                         ),
                     );
-                    return;
+                    return false;
                 }
             }
         }
@@ -1236,25 +1321,28 @@ impl<'a> Checker<'a> {
                 && (3..m).all(|k| ccw(0, 1, k) == Sign::Negative)
                 && (2..m - 1).all(|k| ccw(0, k, k + 1) == Sign::Negative);
             if !convex {
-                self.report(
+                flaws.report(
                     FlawKind::Vertex,
                     format!(
                         "vertex {w}: its cells ({}) are not in counter-clockwise order around it",
                         self.corner_list(w)
                     ),
                 );
-                return;
+                return false;
             }
         }
         match plane_normal(&rows[0], &rows[1], &rows[2]) {
-            Some(exact) => self.check_coordinates(w, exact),
+            Some(exact) => {
+                self.check_coordinates(w, exact, flaws);
+                true
+            }
             None => unreachable!("bug: a strictly oriented triple has collinear dual points"),
         }
     }
 
     /// The edge between two vertices is strictly convex: a corner of each vertex off the edge
     /// is strictly beneath the other's plane. Coplanar means a zero-length edge.
-    fn check_edge_convex(&mut self, edge: &Edge) {
+    fn check_edge_convex(&self, edge: &Edge, flaws: &mut Flaws) {
         let Some([a, b]) = edge.vertices else { return };
         for (from, to) in [(a, b), (b, a)] {
             let [p, q, r] = self.plane_rows(from);
@@ -1267,7 +1355,7 @@ impl<'a> Checker<'a> {
             match orient4(&p, &q, &r, self.row(x)) {
                 Sign::Positive => {}
                 Sign::Zero => {
-                    self.report(
+                    flaws.report(
                         FlawKind::Edge,
                         format!(
                             "edge {}-{} from vertex {a} to vertex {b} has length zero: the cells \
@@ -1279,7 +1367,7 @@ impl<'a> Checker<'a> {
                     return;
                 }
                 Sign::Negative => {
-                    self.report(
+                    flaws.report(
                         FlawKind::Vertex,
                         format!(
                             "vertex {from}: cap {x} (a cell of the neighbouring vertex {to}) \
@@ -1297,14 +1385,16 @@ impl<'a> Checker<'a> {
     }
 
     /// The neighbours of cell `i` wind exactly once around it, counter-clockwise.
-    fn check_link(&mut self, i: u32, reference: &InteriorReference) {
+    fn check_link(&self, i: u32, reference: &InteriorReference, flaws: &mut Flaws) {
         let neighbors = self.claim.neighbors_of(i);
         let m = neighbors.len();
         let centre = *self.row(i);
         let row = |k: usize| self.row(neighbors[k % m]);
         // Positive: the step from a to b turns counter-clockwise around the cell (seen from
         // outside), by less than a half turn.
-        let step = |a: &Row, b: &Row| reference.orient(&centre, a, b).reversed();
+        // det [centre; a; v; b] = det [a; b; v; centre]: one edge test against the fixed centre.
+        let line = reference.line(&centre);
+        let step = |a: &Row, b: &Row| line.orient(a, b).reversed();
         // The angle class of neighbour k from neighbour 0: 0 (the same direction), 1 (less
         // than a half turn), 2 (a half turn), 3 (more).
         let class = |k: usize| -> Option<u8> {
@@ -1325,7 +1415,7 @@ impl<'a> Checker<'a> {
         let mut previous = 0u8;
         for k in 0..m {
             if step(row(k), row(k + 1)) != Sign::Positive {
-                self.report(
+                flaws.report(
                     FlawKind::Cell,
                     format!(
                         "cell {i}: its neighbours {} and {} are not in counter-clockwise order \
@@ -1337,7 +1427,7 @@ impl<'a> Checker<'a> {
                 return;
             }
             let Some(next) = class(k + 1) else {
-                self.report(
+                flaws.report(
                     FlawKind::Cell,
                     format!(
                         "cell {i}: its neighbours {} and {} lie in one direction from it",
@@ -1353,7 +1443,7 @@ impl<'a> Checker<'a> {
             previous = next;
         }
         if wraps != 1 {
-            self.report(
+            flaws.report(
                 FlawKind::Cell,
                 format!(
                     "cell {i}: its neighbours wind {wraps} times around it, not once (the \
@@ -1369,57 +1459,76 @@ impl<'a> Checker<'a> {
         let distinct: Vec<u32> = (0..self.owner.len() as u32)
             .filter(|&k| self.distinct(k))
             .collect();
-        let order = SpatialOrder::new(&self.planes, &distinct, ORDER_SEED);
-        let facet_count = self.claim.vertices.len();
-        let mut last = 0u32;
-        for &k in &order.generators {
-            if self.claim.nonempty[k as usize] {
-                last = self.claim.vertices_of(k)[0];
-                continue;
-            }
-            let q = *self.row(k);
-            let line = reference.line(&q);
-            let mut facet = last;
-            let mut steps = 0usize;
-            'walk: loop {
-                if steps > facet_count {
-                    self.report(
+        // Walks start at a vertex of the nearest non-empty cell before them in a spatial order.
+        let order = if self.spatial {
+            distinct
+        } else {
+            hilbert_order(&distinct, |k| {
+                let row = self.row(k);
+                [row[0], row[1], row[2]]
+            })
+        };
+        let order = &order;
+        self.counts.hidden += self.in_parallel(order.len(), |this, range, flaws| {
+            let before = order[..range.start].iter().rev();
+            let mut last = before
+                .map(|&k| this.claim.vertices_of(k))
+                .find(|vertices| !vertices.is_empty())
+                .map_or(0, |vertices| vertices[0]);
+            let mut hidden = 0;
+            for &k in &order[range] {
+                if this.claim.nonempty[k as usize] {
+                    last = this.claim.vertices_of(k)[0];
+                    continue;
+                }
+                let Some(facet) = this.facet_above(k, last, reference) else {
+                    flaws.report(
                         FlawKind::Covering,
                         format!("the search for the vertex above cap {k} did not end"),
                     );
-                    return;
+                    return hidden;
+                };
+                last = facet;
+                let [p0, p1, p2] = this.plane_rows(facet);
+                if orient4(&p0, &p1, &p2, this.row(k)) == Sign::Negative {
+                    flaws.report(
+                        FlawKind::Hidden,
+                        format!(
+                            "cap {k} has no cell, but at vertex {facet} it beats that vertex's \
+                             cells ({}): it owns a region there",
+                            this.corner_list(facet)
+                        ),
+                    );
+                } else {
+                    hidden += 1;
                 }
-                steps += 1;
-                let range = self.corner_offsets[facet as usize] as usize
-                    ..self.corner_offsets[facet as usize + 1] as usize;
-                let corners = &self.corners[range];
-                let m = corners.len();
-                for e in 0..m {
-                    let (a, b) = (corners[e].0, corners[(e + 1) % m].0);
-                    if line.orient(self.row(a), self.row(b)) == Sign::Positive {
-                        let (cell, index) = corners[e];
-                        let vertices = self.claim.vertices_of(cell);
-                        facet = vertices[(index as usize + vertices.len() - 1) % vertices.len()];
-                        continue 'walk;
-                    }
+            }
+            hidden
+        });
+    }
+
+    /// The certified facet whose cone from the reference holds the dual point of row `k`, by a
+    /// walk from facet `start`; `None` when the walk visits more steps than there are facets.
+    fn facet_above(&self, k: u32, start: u32, reference: &InteriorReference) -> Option<u32> {
+        let line = reference.line(self.row(k));
+        let mut facet = start;
+        'walk: for _ in 0..=self.claim.vertices.len() {
+            let range = self.corner_offsets[facet as usize] as usize
+                ..self.corner_offsets[facet as usize + 1] as usize;
+            let corners = &self.corners[range];
+            let m = corners.len();
+            for e in 0..m {
+                let (a, b) = (corners[e].0, corners[(e + 1) % m].0);
+                if line.orient(self.row(a), self.row(b)) == Sign::Positive {
+                    let (cell, index) = corners[e];
+                    let vertices = self.claim.vertices_of(cell);
+                    facet = vertices[(index as usize + vertices.len() - 1) % vertices.len()];
+                    continue 'walk;
                 }
-                break;
             }
-            last = facet;
-            let [p0, p1, p2] = self.plane_rows(facet);
-            if orient4(&p0, &p1, &p2, &q) == Sign::Negative {
-                self.report(
-                    FlawKind::Hidden,
-                    format!(
-                        "cap {k} has no cell, but at vertex {facet} it beats that vertex's \
-                         cells ({}): it owns a region there",
-                        self.corner_list(facet)
-                    ),
-                );
-            } else {
-                self.counts.hidden += 1;
-            }
+            return Some(facet);
         }
+        None
     }
 }
 
@@ -1483,7 +1592,7 @@ mod tests {
                 let planes = Planes::new(&caps);
                 let owner: Vec<u32> = (0..caps.len() as u32).map(|i| planes.owner(i)).collect();
                 if let Some((claim, rows, owner)) = c.in_spatial_order(&planes, &owner) {
-                    let alone = Checker::new(&claim, Planes::from_rows(rows), owner, 1e-9).run();
+                    let alone = Checker::new(&claim, rows, owner, 1e-9, true).run();
                     assert_eq!(alone.is_certified(), k == 0, "seed {seed}, claim {k}");
                     assert_eq!(alone.counts.hidden, direct.counts.hidden);
                 } else {
