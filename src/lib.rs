@@ -123,6 +123,12 @@ pub enum Error {
     TooManyCaps(usize),
 }
 
+/// [`components()`] with a locator already built for the same diagram, which it would
+/// otherwise build itself (most of its cost). `locator` must be `diagram.locator()`'s equal.
+pub fn components_with_locator(diagram: &Diagram, locator: &Locator) -> Components {
+    components::components_with(diagram, locator)
+}
+
 /// The largest number of caps: every index fits a `u32`, with `u32::MAX` left free.
 const MAX_CAPS: usize = u32::MAX as usize - 1;
 

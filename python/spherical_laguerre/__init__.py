@@ -26,11 +26,14 @@ from ._native import EARTH_RADIUS_KM
 
 __all__ = [
     "EARTH_RADIUS_KM",
+    "Certificate",
+    "CertificateError",
     "Check",
     "SphericalLaguerreVoronoi",
     "UnionBoundary",
     "km_to_radians",
     "lonlat_to_xyz",
+    "verify",
     "xyz_to_lonlat",
 ]
 
@@ -69,6 +72,118 @@ class Check(NamedTuple):
     """Descriptions of the combinatorial differences (empty when ``agree``)."""
     violations: list[str]
     """Descriptions of invariant violations of either diagram (empty when ``valid``)."""
+
+
+class Certificate(NamedTuple):
+    """The outcome of an exact certificate, from :func:`verify` or :meth:`SphericalLaguerreVoronoi.certify`.
+
+    The certificate proves, with every decision exact, that the claimed regions are the
+    diagram of the caps: each vertex is where its regions' caps meet and no other cap beats
+    them there, each edge lies on its two caps' bisector, each region is a convex cycle
+    counter-clockwise seen from outside, neighbours agree, every cap without a region is
+    hidden by the others, the regions cover the sphere once, and each given vertex lies
+    within ``tolerance`` of the exact vertex. Otherwise it names the first violations.
+    """
+
+    certified: bool
+    """Whether the claim is proven to be the diagram."""
+    violation_count: int
+    """How many violations were found."""
+    violations: list[str]
+    """The first violations (at most 20), in words."""
+    counts: dict[str, int]
+    """What was checked: ``caps``, ``cells`` (non-empty), ``vertices``, ``edges``,
+    ``hidden`` (caps proven hidden), ``duplicates`` and ``coordinates``."""
+
+
+class CertificateError(Exception):
+    """Raised by :func:`verify` when the claimed diagram is wrong; ``certificate`` says how."""
+
+    def __init__(self, certificate: Certificate) -> None:
+        self.certificate = certificate
+        shown = "\n".join(f"  - {v}" for v in certificate.violations[:10])
+        super().__init__(
+            f"the diagram is not the diagram of these caps: {certificate.violation_count} "
+            f"violation(s); the first:\n{shown}"
+        )
+
+
+_COUNT_NAMES = ("caps", "cells", "vertices", "edges", "hidden", "duplicates", "coordinates")
+
+
+def _certificate(native: tuple) -> Certificate:
+    certified, count, violations, counts = native
+    return Certificate(certified, count, violations, dict(zip(_COUNT_NAMES, counts)))
+
+
+def verify(
+    points: ArrayLike,
+    radii: ArrayLike | float | None,
+    vertices: ArrayLike,
+    regions: list[list[int]],
+    *,
+    radius: float = 1.0,
+    center: ArrayLike | None = None,
+    duplicates: ArrayLike | None = None,
+    tolerance: float = 1e-9,
+) -> Certificate:
+    """Certify, exactly, a diagram computed by any program, for example scipy's.
+
+    ``points``, ``radii``, ``radius`` and ``center`` give the caps as for
+    :class:`SphericalLaguerreVoronoi` (``radii=None``: the ordinary Voronoi diagram, which
+    ``scipy.spatial.SphericalVoronoi`` computes). ``vertices`` (V, 3) and ``regions`` (one
+    list of vertex indices per point, in cyclic order, ``[]`` for an empty region) are the
+    claimed diagram, as scipy's ``vertices`` and ``regions`` after
+    ``sort_vertices_of_regions()``. Regions may run either way round; each is turned
+    counter-clockwise first. ``duplicates`` lists rows ``[k, i]`` where point ``k`` repeats the
+    earlier point ``i`` (none by default). A given vertex must lie within ``tolerance`` of the
+    exact vertex (distance on the unit sphere).
+
+    Returns the :class:`Certificate` when the diagram is proven right; raises
+    :class:`CertificateError` naming the first violations when it is not, and
+    ``ValueError`` for malformed input (bad shapes, NaN points, a vertex index out of range).
+    """
+    points = np.array(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise ValueError(f"points must have shape (N, 3), got {points.shape}")
+    radius = _sphere_radius(radius)
+    center = _center(center)
+    radii = _per_row(radii, len(points), "radii")
+    vertices = np.asarray(vertices, dtype=np.float64)
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise ValueError(f"vertices must have shape (V, 3), got {vertices.shape}")
+    if len(regions) != len(points):
+        raise ValueError(
+            f"regions must have one entry per point ({len(points)}), got {len(regions)}"
+        )
+    lengths = np.fromiter((len(r) for r in regions), dtype=np.int64, count=len(regions))
+    indptr = np.zeros(len(regions) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=indptr[1:])
+    indices = np.fromiter(
+        (int(w) for r in regions for w in r), dtype=np.int64, count=int(indptr[-1])
+    )
+    if duplicates is None:
+        duplicates = np.zeros((0, 2), dtype=np.int64)
+    duplicates = np.asarray(duplicates, dtype=np.int64).reshape(-1, 2)
+    tolerance = float(tolerance)
+    if not (np.isfinite(tolerance) and tolerance >= 0.0):
+        raise ValueError(f"tolerance must be finite and not negative, got {tolerance}")
+    certificate = _certificate(
+        _native.certify_regions(
+            points,
+            radii,
+            tuple(center),
+            radius,
+            vertices,
+            indptr,
+            indices,
+            duplicates,
+            tolerance,
+        )
+    )
+    if not certificate.certified:
+        raise CertificateError(certificate)
+    return certificate
 
 
 class SphericalLaguerreVoronoi:
@@ -291,6 +406,19 @@ class SphericalLaguerreVoronoi:
         order of first appearance (``labels[0] == 0``); decided exactly.
         """
         return self._native.components()
+
+    def centroids(self) -> NDArray[np.float64]:
+        """(N, 3) the spherical centroid of each region, on the sphere of ``radius`` around ``center``.
+
+        The centroid is the direction of the region's vector area (the integral of the unit
+        normal over the region). NaN rows for empty regions and for a region that is the whole
+        sphere.
+        """
+        return self._native.centroids(self.radius, tuple(self.center))
+
+    def certify(self) -> Certificate:
+        """The exact certificate of this diagram (see :class:`Certificate`); it never raises."""
+        return _certificate(self._native.certify())
 
     def check(self) -> Check:
         """Build the diagram with the other method too and compare the two (see :class:`Check`)."""

@@ -7,6 +7,20 @@ EARTH_RADIUS_KM: float
 
 def lon_lat_to_xyz(lon: NDArray[np.float64], lat: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
+_CertificateTuple = tuple[bool, int, list[str], tuple[int, int, int, int, int, int, int]]
+
+def certify_regions(
+    points: NDArray[np.float64],
+    radii: NDArray[np.float64] | None,
+    center: tuple[float, float, float],
+    radius: float,
+    vertices: NDArray[np.float64],
+    indptr: NDArray[np.int64],
+    indices: NDArray[np.int64],
+    duplicates: NDArray[np.int64],
+    tolerance: float,
+) -> _CertificateTuple: ...
+
 class Diagram:
     """A diagram on the unit sphere with its caps; arrays are float64 or int64."""
 
@@ -53,4 +67,8 @@ class Diagram:
         NDArray[np.int64],
     ]: ...
     def components(self) -> tuple[int, NDArray[np.int64]]: ...
+    def centroids(
+        self, radius: float, center: tuple[float, float, float]
+    ) -> NDArray[np.float64]: ...
+    def certify(self) -> _CertificateTuple: ...
     def check(self) -> tuple[list[str], list[str]]: ...

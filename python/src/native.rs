@@ -1,14 +1,16 @@
 //! The compiled diagram class: construction and queries with the GIL released, results as
 //! numpy arrays that take over the Rust buffers (no copy after the result is computed).
 
-use crate::input;
+use crate::{claim, input};
 use numpy::ndarray::Array2;
 use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
+use rayon::prelude::*;
+use spherical_laguerre::diagram::Certificate;
 use spherical_laguerre::{
-    compare, components, diagram, union_boundary, Arc, Cap, Diagram, Locator, Method,
+    compare, components_with_locator, diagram, union_boundary, Arc, Cap, Diagram, Locator, Method,
 };
 use std::sync::OnceLock;
 
@@ -20,6 +22,11 @@ pub(crate) struct NativeDiagram {
     diagram: Diagram,
     locator: OnceLock<Locator>,
 }
+
+/// A certificate as Python receives it: whether the claim is certified, the number of
+/// violations, the first ones in words, and the counts checked (caps, non-empty cells,
+/// vertices, edges, hidden caps, duplicates, coordinates).
+type CertificateTuple = (bool, usize, Vec<String>, [usize; 7]);
 
 /// Two arrays returned together.
 type Two<'py, A, B> = (Bound<'py, A>, Bound<'py, B>);
@@ -210,7 +217,11 @@ impl NativeDiagram {
                     .into_iter()
                     .map(i64::from)
                     .collect();
-                let inside: Vec<bool> = directions.iter().map(|&u| locator.in_union(u)).collect();
+                let inside: Vec<bool> = directions
+                    .par_iter()
+                    .with_min_len(1 << 12)
+                    .map(|&u| locator.in_union(u))
+                    .collect();
                 Ok::<_, String>((cells, inside))
             })
             .map_err(PyValueError::new_err)?;
@@ -270,9 +281,35 @@ impl NativeDiagram {
     /// The connected components of the union of the closed caps: their number and the
     /// component of every row, numbered in order of first appearance.
     fn components<'py>(&self, py: Python<'py>) -> (u32, Bound<'py, PyArray1<i64>>) {
-        let components = py.detach(|| components(&self.diagram));
+        let components = py.detach(|| components_with_locator(&self.diagram, self.locator()));
         let labels: Vec<i64> = components.component.iter().map(|&c| i64::from(c)).collect();
         (components.count, labels.into_pyarray(py))
+    }
+
+    /// The spherical centroids of the cells on the sphere of `radius` around `center`, (N, 3),
+    /// NaN rows for empty cells and for a cell that is the whole sphere.
+    fn centroids<'py>(
+        &self,
+        py: Python<'py>,
+        radius: f64,
+        center: [f64; 3],
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let flat = py.detach(|| {
+            (0..self.diagram.len() as u32)
+                .into_par_iter()
+                .with_min_len(1 << 12)
+                .flat_map_iter(|i| match self.diagram.centroid(i) {
+                    Some(c) => [0, 1, 2].map(|k| radius * c[k] + center[k]),
+                    None => [f64::NAN; 3],
+                })
+                .collect()
+        });
+        matrix(py, self.diagram.len(), 3, flat)
+    }
+
+    /// The exact certificate of this diagram (`Diagram::certify`).
+    fn certify(&self, py: Python<'_>) -> CertificateTuple {
+        py.detach(|| certificate_tuple(&self.diagram.certify(&self.caps)))
     }
 
     /// Build the diagram with the other method too and compare: the combinatorial
@@ -321,6 +358,85 @@ pub(crate) fn lon_lat_to_xyz<'py>(
         .map_err(PyValueError::new_err)?;
     let flat = caps.iter().flat_map(Cap::centre).collect();
     matrix(py, caps.len(), 3, flat)
+}
+
+/// The exact certificate of a diagram claimed in scipy's form: the caps as in
+/// [`NativeDiagram::from_points`], the vertices on the sphere of `radius` around `center`,
+/// the regions as compressed rows (see [`claim::claim_from_regions`]), the claimed duplicate
+/// rows `[k, i]`, and the distance allowed between a given vertex and the exact one on the
+/// unit sphere.
+#[pyfunction]
+#[pyo3(signature = (points, radii, center, radius, vertices, indptr, indices, duplicates, tolerance))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn certify_regions(
+    py: Python<'_>,
+    points: PyReadonlyArray2<'_, f64>,
+    radii: Option<PyReadonlyArray1<'_, f64>>,
+    center: [f64; 3],
+    radius: f64,
+    vertices: PyReadonlyArray2<'_, f64>,
+    indptr: PyReadonlyArray1<'_, i64>,
+    indices: PyReadonlyArray1<'_, i64>,
+    duplicates: PyReadonlyArray2<'_, i64>,
+    tolerance: f64,
+) -> PyResult<CertificateTuple> {
+    let points = points.as_array();
+    let radii = radii.as_ref().map(|r| r.as_array());
+    let vertices = vertices.as_array();
+    let (indptr, indices) = (indptr.as_array(), indices.as_array());
+    let duplicates = duplicates.as_array();
+    py.detach(|| {
+        let caps = input::caps_from_points(points, radii, center)?;
+        if vertices.ncols() != 3 {
+            return Err(format!(
+                "vertices must have shape (V, 3), got ({}, {})",
+                vertices.nrows(),
+                vertices.ncols()
+            ));
+        }
+        let unit = (0..vertices.nrows())
+            .map(|w| [0, 1, 2].map(|k| (vertices[[w, k]] - center[k]) / radius))
+            .collect();
+        let n = caps.len() as i64;
+        let pairs = (0..duplicates.nrows())
+            .map(|r| {
+                let pair = [duplicates[[r, 0]], duplicates[[r, 1]]];
+                if pair.iter().all(|&k| (0..n).contains(&k)) {
+                    Ok(pair.map(|k| k as u32))
+                } else {
+                    Err(format!(
+                        "duplicates[{r}] = {pair:?} names a row out of range"
+                    ))
+                }
+            })
+            .collect::<Result<_, _>>()?;
+        let (indptr, indices) = (indptr.to_vec(), indices.to_vec());
+        let claim = claim::claim_from_regions(&caps, unit, &indptr, &indices, pairs)?;
+        Ok(certificate_tuple(&claim.certify(&caps, tolerance)))
+    })
+    .map_err(PyValueError::new_err)
+}
+
+fn certificate_tuple(certificate: &Certificate) -> CertificateTuple {
+    let c = &certificate.counts;
+    (
+        certificate.is_certified(),
+        certificate.violation_count(),
+        certificate
+            .violations()
+            .iter()
+            .map(ToString::to_string)
+            .collect(),
+        [
+            c.caps,
+            c.cells,
+            c.vertices,
+            c.edges,
+            c.hidden,
+            c.duplicates,
+            c.coordinates,
+        ],
+    )
 }
 
 /// The diagram of validated caps, or the validation error as a `ValueError`.
