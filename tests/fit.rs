@@ -51,6 +51,7 @@ fn independent_error(centres: &[[f64; 3]], radii: &[f64], targets: &[f64]) -> f6
         .map(|(&c, &r)| Cap::from_vector(c, r, RadiusUnit::Radians).unwrap())
         .collect();
     let d = diagram(&caps, Method::Clip).unwrap();
+    assert!(d.certify(&caps).is_certified());
     let total: f64 = targets.iter().sum();
     (0..caps.len())
         .map(|i| {
@@ -324,6 +325,7 @@ fn centroids_match_monte_carlo() {
         .map(|(&c, &x)| Cap::from_vector(c, x, RadiusUnit::Radians).unwrap())
         .collect();
     let d = diagram(&caps, Method::Hull).unwrap();
+    assert!(d.certify(&caps).is_certified());
     let samples = 400_000;
     let mut sums = vec![[0.0; 3]; n];
     let mut counts = vec![0usize; n];
@@ -395,6 +397,7 @@ fn relax_moves_centres_to_centroids_with_equal_areas() {
         .map(|(&c, &x)| Cap::from_vector(c, x, RadiusUnit::Radians).unwrap())
         .collect();
     let d = diagram(&caps, Method::Clip).unwrap();
+    assert!(d.certify(&caps).is_certified());
     let distance = (0..n)
         .map(|i| {
             let g = d.centroid(i as u32).unwrap();

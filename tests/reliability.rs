@@ -13,8 +13,18 @@ use std::f64::consts::{FRAC_PI_2, PI};
 const DEG: RadiusUnit = RadiusUnit::Degrees;
 const RAD: RadiusUnit = RadiusUnit::Radians;
 
+/// Build and certify exactly (panics with the first violations).
 fn build(caps: &[Cap], method: Method) -> Diagram {
-    diagram(caps, method).expect("non-empty input")
+    let d = diagram(caps, method).expect("non-empty input");
+    let certificate = d.certify(caps);
+    assert!(
+        certificate.is_certified(),
+        "{} caps, {}: not certified: {:?}",
+        caps.len(),
+        method.name(),
+        certificate.violations()
+    );
+    d
 }
 
 fn random_unit(rng: &mut ChaCha8Rng) -> [f64; 3] {
