@@ -106,7 +106,7 @@ fn write(c: &mut Criterion) {
     group.bench_function(BenchmarkId::new("json", n), |b| {
         b.iter(|| {
             let mut out = Vec::new();
-            write_diagram_json(&d, &mut out).unwrap();
+            write_diagram_json(&d, 1.0, &mut out).unwrap();
             out
         })
     });

@@ -170,8 +170,8 @@ fn bad_inputs_name_row_and_column() {
         ("lon,lat,radius\n0,0,90\n", "column radius"),
         ("lon,lat,radius\n0,91,1\n", "column lat"),
         ("lon,lat,radius\n# only a comment\n", "no data rows"),
-        ("lon,lat\n0,0\n", "no column `radius`"),
-        ("a,b,radius\n0,0,1\n", "neither `lon,lat` nor `x,y,z`"),
+        ("lon,lat\n0,0\n", "no radius column: expected `radius`"),
+        ("a,b,radius\n0,0,1\n", "GIS) nor `x,y,z` columns"),
         ("lon,lat,radius\n0,0,1\n0,0\n", "row 1 (line 3): 2 fields"),
     ];
     for (input, expected) in cases {
@@ -319,10 +319,20 @@ fn two_far_caps_two_components_two_full_circles() {
     let earth = 6371.0088f64;
     let km2 = value["area_km2"].as_f64().unwrap();
     assert!((km2 - expected * earth * earth).abs() < 1e-6 * km2);
-    assert_eq!(
-        value["arcs"],
-        serde_json::json!([{"circle": 0, "full": true}, {"circle": 1, "full": true}])
-    );
+    let arcs = value["arcs"].as_array().unwrap();
+    for (k, arc) in arcs.iter().enumerate() {
+        assert_eq!(
+            (arc["circle"].as_u64(), arc["full"].as_bool()),
+            (Some(k as u64), Some(true))
+        );
+        // A whole circle starts and ends at one point of it.
+        assert_eq!(arc["from"], arc["to"]);
+        let (centre, r) = [([1.0, 0.0, 0.0], 15f64), ([-1.0, 0.0, 0.0], 10f64)][k];
+        let p = floats(&arc["from"]);
+        let cos: f64 = (0..3).map(|j| p[j] * centre[j]).sum();
+        assert!((cos - r.to_radians().cos()).abs() < 1e-12, "{arc}");
+    }
+    assert_eq!(arcs.len(), 2);
     assert_eq!(value["loops"], serde_json::json!([[0], [1]]));
     assert!(value.get("contributions").is_none());
     let value = json(&slvd(&["components", "-"], input));
@@ -401,7 +411,7 @@ fn locate_bad_points_name_row_and_column() {
         ("lon,lat\n", "no data rows"),
     ];
     for (points, expected) in cases {
-        let output = slvd(&["locate", caps_path, "-"], points);
+        let output = slvd(&["locate", caps_path, "-", "--quiet"], points);
         assert_eq!(output.status.code(), Some(2), "{points:?}");
         let message = stderr(&output);
         assert!(
@@ -512,4 +522,270 @@ fn strict_input_errors_write_nothing() {
             assert!(stderr(&output).contains("--sphere-radius-km"));
         }
     }
+}
+
+/// Run `slvd args...` on the file `name` holding `text` (its extension picks the format).
+fn on_file(name: &str, text: &str, args: &[&str]) -> Output {
+    let path = std::env::temp_dir().join(format!("slvd-cli-{}-{name}", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let mut all: Vec<&str> = args.to_vec();
+    let path_text = path.to_str().unwrap().to_string();
+    for a in all.iter_mut() {
+        if *a == "FILE" {
+            *a = &path_text;
+        }
+    }
+    let output = slvd(&all, "");
+    std::fs::remove_file(&path).unwrap();
+    output
+}
+
+/// The tetrahedron's first four caps as GeoJSON Points with names and other properties.
+fn tetrahedron_geojson(radius_key: &str) -> String {
+    let features: Vec<String> = [
+        ("north", 0, 90),
+        ("A", 0, -30),
+        ("B", 120, -30),
+        ("C", 240, -30),
+    ]
+    .iter()
+    .enumerate()
+    .map(|(k, (name, lon, lat))| {
+        format!(
+            r#"{{"type":"Feature","geometry":{{"type":"Point","coordinates":[{lon},{lat}]}},
+                   "properties":{{"name":"{name}","{radius_key}":30,"rank":{k}}}}}"#
+        )
+    })
+    .collect();
+    format!(
+        r#"{{"type":"FeatureCollection","features":[{}]}}"#,
+        features.join(",")
+    )
+}
+
+#[test]
+fn geojson_points_in_for_every_command() {
+    let csv = "name,lon,lat,radius\nnorth,0,90,30\nA,0,-30,30\nB,120,-30,30\nC,240,-30,30\n";
+    let geojson = tetrahedron_geojson("radius");
+    let from_csv = json(&slvd(&["diagram", "-"], csv));
+    for (name, args) in [
+        ("t.geojson", vec!["diagram", "FILE"]),
+        ("t.json", vec!["diagram", "FILE"]),
+        (
+            "t.txt",
+            vec!["diagram", "FILE", "--input-format", "geojson"],
+        ),
+    ] {
+        assert_eq!(json(&on_file(name, &geojson, &args)), from_csv, "{name}");
+    }
+    let cells = json(&on_file(
+        "t.geojson",
+        &geojson,
+        &["diagram", "FILE", "--format", "geojson"],
+    ));
+    let first = &cells["features"][0]["properties"];
+    assert_eq!(
+        (first["name"].as_str(), first["rank"].as_u64()),
+        (Some("north"), Some(0))
+    );
+    assert!(first.get("radius").is_none());
+    for command in ["union", "components"] {
+        let a = json(&on_file("t.geojson", &geojson, &[command, "FILE"]));
+        assert_eq!(a, json(&slvd(&[command, "-"], csv)), "{command}");
+    }
+    let check = on_file("t.geojson", &geojson, &["check", "FILE"]);
+    assert_eq!(check.status.code(), Some(0), "{}", stderr(&check));
+    // A diagram from the CSV caps verifies against the GeoJSON caps.
+    let diagram_file = temporary("verify", &stdout(&slvd(&["diagram", "-"], csv)));
+    let verified = on_file(
+        "t.geojson",
+        &geojson,
+        &["verify", "FILE", diagram_file.to_str().unwrap()],
+    );
+    std::fs::remove_file(&diagram_file).unwrap();
+    assert_eq!(verified.status.code(), Some(0), "{}", stderr(&verified));
+    // Query points as GeoJSON keep their properties; the owner is named.
+    let points = r#"{"type":"FeatureCollection","features":[
+        {"type":"Feature","geometry":{"type":"Point","coordinates":[10,85]},"properties":{"label":"near the pole"}},
+        {"type":"Feature","geometry":{"type":"Point","coordinates":[120,-40]},"properties":{"label":"B, \"south\""}}]}"#;
+    let caps_file = temporary("caps-for-points", csv);
+    let located = on_file(
+        "q.geojson",
+        points,
+        &["locate", caps_file.to_str().unwrap(), "FILE"],
+    );
+    std::fs::remove_file(&caps_file).unwrap();
+    assert_eq!(
+        stdout(&located),
+        "cell,inside,label,owner_name\n0,true,near the pole,north\n2,true,\"B, \"\"south\"\"\",B\n"
+    );
+    // fit reads sites from GeoJSON too.
+    let fit = on_file(
+        "t.geojson",
+        &geojson.replace("\"radius\"", "\"target\""),
+        &["fit", "FILE", "--target", "target"],
+    );
+    assert_eq!(fit.status.code(), Some(0), "{}", stderr(&fit));
+    assert!(stdout(&fit).starts_with("lon,lat,name,target,rank,radius,area\n0,90,north,30,0,"));
+}
+
+#[test]
+fn geojson_errors_name_the_feature_and_write_nothing() {
+    let good = tetrahedron_geojson("radius");
+    let out = std::env::temp_dir().join(format!("slvd-cli-geojson-out-{}", std::process::id()));
+    for (text, expected) in [
+        (
+            good.replace("[120,-30]", "[120,-95]"),
+            "feature 2: coordinates: latitude -95",
+        ),
+        (
+            good.replacen("\"Point\"", "\"MultiPoint\"", 2),
+            "feature 0: the geometry is a MultiPoint",
+        ),
+        (
+            good.replace("\"radius\":30,\"rank\":3", "\"radius\":null,\"rank\":3"),
+            "feature 3: property `radius` is null",
+        ),
+        (
+            good.replace("\"radius\":30,\"rank\":1", "\"radius\":95,\"rank\":1"),
+            "feature 1: property `radius`:",
+        ),
+        (
+            good.replace("FeatureCollection", "Feature"),
+            "expected a GeoJSON FeatureCollection",
+        ),
+        (good[..40].to_string(), "not valid JSON"),
+    ] {
+        let output = on_file(
+            "bad.geojson",
+            &text,
+            &["diagram", "FILE", "-o", out.to_str().unwrap()],
+        );
+        assert_eq!(output.status.code(), Some(2), "{expected}");
+        assert!(
+            stderr(&output).contains(expected),
+            "{} / {expected}",
+            stderr(&output)
+        );
+        assert!(!out.exists(), "no output file after an input error");
+    }
+    let output = on_file(
+        "t.geojson",
+        &good,
+        &["diagram", "FILE", "--radius-property", "r"],
+    );
+    assert_eq!(output.status.code(), Some(2));
+    assert!(stderr(&output).contains("no feature has the property `r`"));
+}
+
+#[test]
+fn radius_unit_from_the_column_name_and_the_summary_says_it() {
+    let km = "lon,lat,radius_km\n0,0,1111.949\n0,5,333.585\n";
+    let summary = json(&slvd(&["diagram", "-", "--format", "summary"], km));
+    assert_eq!(summary["radius_column"], "radius_km");
+    assert_eq!(summary["radius_unit"], "km");
+    assert_eq!(summary["radius_unit_from"], "column name");
+    let by_name = json(&slvd(&["diagram", "-", "--sphere-radius-km", "6371"], km));
+    let by_flag = json(&slvd(
+        &[
+            "diagram",
+            "-",
+            "--radius-unit",
+            "km",
+            "--sphere-radius-km",
+            "6371",
+        ],
+        &km.replace("radius_km", "radius"),
+    ));
+    assert_eq!(by_name, by_flag);
+    let metres = km
+        .replace("radius_km", "radius_m")
+        .replace("1111.949", "1111949")
+        .replace("333.585", "333585");
+    let by_metres = json(&slvd(
+        &["diagram", "-", "--sphere-radius-km", "6371"],
+        &metres,
+    ));
+    assert_eq!(by_metres["edges"], by_flag["edges"]);
+    // A flag that contradicts the column's name is refused.
+    let conflict = slvd(&["diagram", "-", "--radius-unit", "deg"], km);
+    assert_eq!(conflict.status.code(), Some(2));
+    assert!(stderr(&conflict).contains("`radius_km` says km but --radius-unit deg"));
+    // The default (degrees) is said on standard error, unless --quiet.
+    let plain = slvd(
+        &["diagram", "-", "--format", "summary"],
+        "lon,lat,radius\n0,0,10\n",
+    );
+    assert!(stderr(&plain).contains("in deg (the default"));
+    assert_eq!(json(&plain)["radius_unit_from"], "default");
+    let quiet = slvd(&["diagram", "-", "--quiet"], "lon,lat,radius\n0,0,10\n");
+    assert!(quiet.status.success() && quiet.stderr.is_empty());
+    let check = slvd(&["check", "-"], km);
+    assert!(stdout(&check).contains("radius: column `radius_km` in km (from the column name)"));
+}
+
+#[test]
+fn gis_exports_x_y_and_semicolons() {
+    let plain = json(&slvd(
+        &["diagram", "-"],
+        "lon,lat,radius\n10,20,5\n-30,40,7.5\n",
+    ));
+    let xy = json(&slvd(
+        &["diagram", "-"],
+        "X,Y,radius\n10,20,5\n-30,40,7.5\n",
+    ));
+    let semicolons = json(&slvd(
+        &["diagram", "-"],
+        "X;Y;radius\n10;20;5\n-30;40;7,5\n",
+    ));
+    assert_eq!(plain, xy);
+    assert_eq!(plain, semicolons);
+    let projected = slvd(&["diagram", "-"], "X,Y,radius\n500000,4500000,1\n");
+    assert_eq!(projected.status.code(), Some(2));
+    assert!(stderr(&projected).contains("X,Y are read as longitude,latitude"));
+}
+
+#[test]
+fn cells_carry_km2_and_union_its_fraction_and_shared_corners() {
+    let value = json(&slvd(
+        &["diagram", "-", "--sphere-radius-km", "2"],
+        TETRAHEDRON,
+    ));
+    for cell in value["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| !c.is_null())
+    {
+        let area = cell["area"].as_f64().unwrap();
+        assert_eq!(cell["area_km2"].as_f64().unwrap(), area * 4.0);
+    }
+    // Ten caps on a ring that overlap their neighbours: one loop of arcs on each side.
+    let mut ring = String::from("lon,lat,radius\n");
+    for k in 0..10 {
+        ring += &format!("{},{},20\n", k * 36, (k % 3) as f64 * 3.0);
+    }
+    let union = json(&slvd(&["union", "-"], &ring));
+    let fraction = union["covered_fraction"].as_f64().unwrap();
+    assert_eq!(
+        fraction,
+        union["area"].as_f64().unwrap() / (4.0 * std::f64::consts::PI)
+    );
+    let arcs = union["arcs"].as_array().unwrap();
+    let mut joins = 0;
+    for lp in union["loops"].as_array().unwrap() {
+        let lp: Vec<usize> = lp
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|k| k.as_u64().unwrap() as usize)
+            .collect();
+        for (k, &a) in lp.iter().enumerate() {
+            let b = lp[(k + 1) % lp.len()];
+            // The same text, so the same f64: the ring closes exactly.
+            assert_eq!(arcs[a]["to"].to_string(), arcs[b]["from"].to_string());
+            joins += 1;
+        }
+    }
+    assert!(joins >= 20, "{joins}");
 }

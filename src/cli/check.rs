@@ -24,8 +24,9 @@ pub(crate) fn run(file: &str, table: &CapTable) -> Result<ExitCode, Failure> {
     let duplicates = clip.0.duplicates().len();
     let _ = writeln!(
         report,
-        "input: {file}: {} caps ({duplicates} duplicates)",
-        table.caps.len()
+        "input: {file}: {} caps ({duplicates} duplicates); radius: {}",
+        table.caps.len(),
+        table.radius.describe()
     );
     let _ = writeln!(
         report,

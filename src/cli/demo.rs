@@ -89,14 +89,8 @@ pub(crate) fn run(out: &Path, width: u32) -> Result<ExitCode, Failure> {
         .component
         .iter()
         .position(|&c| c as usize == largest)
-        .and_then(|row| {
-            table
-                .extra_columns
-                .iter()
-                .position(|c| c == "name")
-                .map(|k| (row, k))
-        })
-        .map(|(row, k)| table.extra(row)[k].to_string())
+        .and_then(|row| table.extra.find(&["name"]).map(|k| (row, k)))
+        .map(|(row, k)| table.extra.text(row)[k].to_string())
         .unwrap_or_default();
     let _ = writeln!(
         report,
@@ -154,7 +148,7 @@ pub(crate) fn run(out: &Path, width: u32) -> Result<ExitCode, Failure> {
     }
     let _ = writeln!(
         report,
-        "the covered area as GeoJSON: slvd union data/airports.csv --radius-unit km \
+        "the covered area as GeoJSON: slvd union data/airports.csv \
          --format geojson -o airports-union.geojson"
     );
     print(&report)?;

@@ -1,11 +1,11 @@
 //! `slvd fit` (radii that give every cell a prescribed area) and `slvd relax` (centroidal
 //! diagrams with prescribed areas), both writing CSV that `slvd diagram` reads back.
 
-use super::{read_file, write_output, Failure, UnitArg};
+use super::{write_output, Failure, UnitArg};
 use clap::{Args, ValueEnum};
 use spherical_laguerre::cap::{Cap, RadiusUnit, EARTH_RADIUS_KM};
 use spherical_laguerre::fit::RelaxOptions;
-use spherical_laguerre::io::{self, SiteTable};
+use spherical_laguerre::io::SiteTable;
 use spherical_laguerre::{diagram, fit_radii, relax, Fit, FitError, FitOptions, Method};
 use std::io::Write;
 use std::path::PathBuf;
@@ -15,7 +15,8 @@ use std::time::Instant;
 /// Options shared by `fit` and `relax`.
 #[derive(Args)]
 pub(crate) struct FitArgs {
-    /// CSV with a header: lon,lat (degrees) or x,y,z; `-` reads standard input.
+    /// CSV with a header: lon,lat (degrees) or x,y,z, or GeoJSON Points (.geojson, .json);
+    /// `-` reads standard input (CSV).
     input: String,
     /// Stop when every cell's area is within this relative error of its target.
     #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
@@ -65,6 +66,11 @@ impl FitArgs {
                     sphere_radius_km: r,
                 }
             }
+            UnitArg::M => {
+                return Err(Failure::Usage(
+                    "fit and relax write radii in deg, rad or km, not m".into(),
+                ))
+            }
         })
     }
 
@@ -74,6 +80,7 @@ impl FitArgs {
             UnitArg::Deg => 1f64.to_radians(),
             UnitArg::Rad => 1.0,
             UnitArg::Km => 1.0 / self.sphere_radius_km,
+            UnitArg::M => 1e-3 / self.sphere_radius_km,
         }
     }
 
@@ -105,7 +112,7 @@ impl FitArgs {
 /// still written), 2 for bad input.
 pub(crate) fn fit(args: &FitArgs, target: &str) -> Result<ExitCode, Failure> {
     let options = args.options()?;
-    let table = read_file(&args.input, |r| io::read_sites(r, Some(target)))?;
+    let table = super::read_sites(&args.input, Some(target))?;
     let targets = table
         .values
         .clone()
@@ -135,7 +142,7 @@ pub(crate) fn relax_command(
     iterations: usize,
 ) -> Result<ExitCode, Failure> {
     let fit_options = args.options()?;
-    let table = read_file(&args.input, |r| io::read_sites(r, target))?;
+    let table = super::read_sites(&args.input, target)?;
     let options = RelaxOptions {
         iterations,
         fit: fit_options,

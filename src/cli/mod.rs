@@ -13,8 +13,11 @@ mod verify;
 pub use memory::reuse_freed_memory;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use spherical_laguerre::cap::{Cap, RadiusUnit, EARTH_RADIUS_KM};
-use spherical_laguerre::io::{self, CapTable, InputError, Summary};
+use spherical_laguerre::cap::{Cap, EARTH_RADIUS_KM};
+use spherical_laguerre::io::{
+    self, CapTable, InputError, PointTable, RadiusChoice, RadiusSpec, SiteTable, Summary, UnitName,
+    UnitSource,
+};
 use spherical_laguerre::planes::Planes;
 use spherical_laguerre::predicates::{exact_counts, ExactCounts};
 use spherical_laguerre::{diagram_of_planes, Diagram, Method};
@@ -22,6 +25,7 @@ use std::fs::File;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -37,6 +41,17 @@ struct Cli {
     /// for every count.
     #[arg(long, global = true)]
     threads: Option<usize>,
+    /// No notes and no progress bars on standard error (errors are still reported).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+}
+
+/// `--quiet`, set once at the start.
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Whether notes and progress bars are turned off.
+pub(crate) fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
 }
 
 #[derive(Subcommand)]
@@ -181,14 +196,25 @@ struct QueryArgs {
 /// How caps are read: shared by every subcommand.
 #[derive(Args)]
 struct InputArgs {
-    /// CSV with a header: lon,lat (degrees) or x,y,z, and radius; `-` reads standard input.
-    /// A file ending in .npy is a float64 array, N x 4 (x,y,z,radius) or N x 3
-    /// (lon,lat,radius).
+    /// The caps: CSV with a header (lon,lat in degrees, or X,Y as a GIS exports them, or
+    /// x,y,z; and a radius column), GeoJSON Points with a radius property (.geojson, .json),
+    /// or a float64 .npy array, N x 4 (x,y,z,radius) or N x 3 (lon,lat,radius); `-` reads
+    /// standard input (CSV unless --input-format says otherwise).
     input: String,
-    /// Unit of the radius column.
-    #[arg(long, value_enum, default_value = "deg")]
-    radius_unit: UnitArg,
-    /// Sphere radius in km, for `--radius-unit km` and the `area_km2` of `union`.
+    /// Unit of the radius. Default: the unit the radius column's name ends with (radius_km,
+    /// radius_m, radius_deg, radius_rad), else deg. A unit that contradicts the column's
+    /// name is an error.
+    #[arg(long, value_enum)]
+    radius_unit: Option<UnitArg>,
+    /// The radius column (CSV) or property (GeoJSON). Default: `radius`, else the one
+    /// `radius_<unit>` column.
+    #[arg(long, visible_alias = "radius-column")]
+    radius_property: Option<String>,
+    /// The format of the caps file; auto: by its extension (.geojson or .json: GeoJSON,
+    /// .npy: array, otherwise CSV).
+    #[arg(long, value_enum, default_value = "auto")]
+    input_format: InputFormat,
+    /// Sphere radius in km, for radii in km or m and for areas in km^2.
     #[arg(long, default_value_t = EARTH_RADIUS_KM, allow_negative_numbers = true)]
     sphere_radius_km: f64,
 }
@@ -198,6 +224,46 @@ enum UnitArg {
     Deg,
     Rad,
     Km,
+    M,
+}
+
+impl From<UnitArg> for UnitName {
+    fn from(unit: UnitArg) -> UnitName {
+        match unit {
+            UnitArg::Deg => UnitName::Deg,
+            UnitArg::Rad => UnitName::Rad,
+            UnitArg::Km => UnitName::Km,
+            UnitArg::M => UnitName::M,
+        }
+    }
+}
+
+/// The format of an input file.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum InputFormat {
+    Auto,
+    Csv,
+    Geojson,
+    Npy,
+}
+
+impl InputFormat {
+    /// The format of `path` when `self` is `Auto`: by the extension (standard input is CSV).
+    pub(crate) fn of(self, path: &str) -> InputFormat {
+        if self != InputFormat::Auto {
+            return self;
+        }
+        let extension = std::path::Path::new(path)
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            _ if path == "-" => InputFormat::Csv,
+            Some("npy") => InputFormat::Npy,
+            Some("geojson" | "json") => InputFormat::Geojson,
+            _ => InputFormat::Csv,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -254,6 +320,7 @@ impl std::fmt::Display for Failure {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    QUIET.store(cli.quiet, Ordering::Relaxed);
     if let Err(failure) = set_threads(cli.threads) {
         eprintln!("slvd: {failure}");
         return ExitCode::from(2);
@@ -359,8 +426,11 @@ fn emit<W: Write>(
     out: W,
 ) -> std::io::Result<()> {
     match format {
-        Format::Json => io::write_diagram_json(diagram, out),
-        Format::Summary => io::write_summary_json(&Summary::new(diagram, fallbacks, seconds), out),
+        Format::Json => io::write_diagram_json(diagram, sphere_radius_km, out),
+        Format::Summary => io::write_summary_json(
+            &Summary::new(diagram, fallbacks, seconds, &table.radius),
+            out,
+        ),
         Format::Npz => io::write_diagram_npz(diagram, out),
         Format::Geojson => io::write_diagram_geojson(diagram, table, sphere_radius_km, out),
         // `run` sends pictures to `picture::write` before any diagram output.
@@ -391,13 +461,12 @@ pub(crate) fn print(text: &str) -> Result<(), Failure> {
 }
 
 impl InputArgs {
-    fn unit(&self) -> Result<RadiusUnit, Failure> {
-        Ok(match self.radius_unit {
-            UnitArg::Deg => RadiusUnit::Degrees,
-            UnitArg::Rad => RadiusUnit::Radians,
-            UnitArg::Km => RadiusUnit::Kilometres {
-                sphere_radius_km: self.sphere_radius()?,
-            },
+    /// How the radius is to be read.
+    fn radius_spec(&self) -> Result<RadiusSpec, Failure> {
+        Ok(RadiusSpec {
+            column: self.radius_property.clone(),
+            unit: self.radius_unit.map(UnitName::from),
+            sphere_radius_km: self.sphere_radius()?,
         })
     }
 
@@ -414,25 +483,69 @@ impl InputArgs {
         }
     }
 
-    /// Read and validate the caps (at least one): a `.npy` array by its extension, CSV
-    /// otherwise. The sphere radius is checked whatever the unit, so that a wrong value is
-    /// never silently accepted.
+    /// Read and validate the caps (at least one) in the format `--input-format` says. The
+    /// sphere radius is checked whatever the unit, so that a wrong value is never silently
+    /// accepted. When the unit of the radius is neither given nor named by the column, a note
+    /// on standard error says that degrees were assumed.
     fn read(&self) -> Result<CapTable, Failure> {
-        self.sphere_radius()?;
-        let unit = self.unit()?;
-        if is_npy(&self.input) {
-            read_file(&self.input, |reader| io::read_caps_npy(reader, unit))
-        } else {
-            read_file(&self.input, |reader| io::read_caps(reader, unit))
+        let spec = self.radius_spec()?;
+        let table = match self.input_format.of(&self.input) {
+            InputFormat::Npy => {
+                if let Some(name) = &self.radius_property {
+                    return Err(Failure::Usage(format!(
+                        "--radius-property {name}: a .npy array has no column names"
+                    )));
+                }
+                let choice = RadiusChoice::unnamed(&spec);
+                let mut table = read_file(&self.input, |reader| {
+                    io::read_caps_npy(reader, choice.cap_unit())
+                })?;
+                table.radius = choice;
+                table
+            }
+            InputFormat::Geojson => {
+                read_file(&self.input, |reader| io::read_caps_geojson(reader, &spec))?
+            }
+            InputFormat::Csv | InputFormat::Auto => {
+                read_file(&self.input, |reader| io::read_caps_as(reader, &spec))?
+            }
+        };
+        if table.radius.source == UnitSource::Default {
+            note(&format!("radius: {}", table.radius.describe()));
         }
+        Ok(table)
     }
 }
 
-/// Whether `path` names a `.npy` array (standard input is always CSV).
-pub(crate) fn is_npy(path: &str) -> bool {
-    std::path::Path::new(path)
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+/// Print a note on standard error, unless `--quiet`.
+pub(crate) fn note(text: &str) {
+    if !quiet() {
+        eprintln!("slvd: note: {text}");
+    }
+}
+
+/// Read query points from `path`: `.npy` or GeoJSON by the extension, CSV otherwise.
+pub(crate) fn read_points(path: &str) -> Result<PointTable, Failure> {
+    match InputFormat::Auto.of(path) {
+        InputFormat::Npy => Ok(PointTable {
+            points: read_file(path, |reader| io::read_points_npy(reader))?,
+            extra: io::Columns::default(),
+        }),
+        InputFormat::Geojson => read_file(path, |reader| io::read_points_geojson(reader)),
+        _ => read_file(path, |reader| io::read_points(reader)),
+    }
+}
+
+/// Read sites (for `fit` and `relax`) from `path`: GeoJSON by the extension, CSV otherwise;
+/// `value` names the column of positive values to read, if any.
+pub(crate) fn read_sites(path: &str, value: Option<&str>) -> Result<SiteTable, Failure> {
+    match InputFormat::Auto.of(path) {
+        InputFormat::Geojson => read_file(path, |reader| io::read_sites_geojson(reader, value)),
+        InputFormat::Npy => Err(Failure::Usage(format!(
+            "{path}: fit and relax read CSV or GeoJSON sites, not a .npy array"
+        ))),
+        _ => read_file(path, |reader| io::read_sites(reader, value)),
+    }
 }
 
 /// Open `path` (`-` is standard input) and parse it with `parse`; errors name the file.

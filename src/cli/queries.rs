@@ -1,17 +1,19 @@
 //! `slvd locate`, `slvd union`, `slvd components`: the queries answered through the diagram.
 
-use super::{is_npy, read_file, write_output, Failure, InputArgs, QueryArgs, QueryFormat};
+use super::{read_points, write_output, Failure, InputArgs, QueryArgs, QueryFormat};
 use rayon::prelude::*;
-use spherical_laguerre::io;
+use spherical_laguerre::io::{self, CapTable};
 use spherical_laguerre::locate::Locator;
 use spherical_laguerre::{components as comp, diagram, union as uni, Diagram};
 use std::process::ExitCode;
 
-/// The diagram of the caps of `input`, built as `query` says.
-fn build(input: &InputArgs, query: &QueryArgs) -> Result<Diagram, Failure> {
+/// The caps of `input` and their diagram, built as `query` says.
+fn build(input: &InputArgs, query: &QueryArgs) -> Result<(CapTable, Diagram), Failure> {
     let table = input.read()?;
     // `read` rejects an input without data rows, the only error of `diagram`.
-    diagram(&table.caps, query.method.into()).map_err(|e| Failure::Usage(e.to_string()))
+    let diagram =
+        diagram(&table.caps, query.method.into()).map_err(|e| Failure::Usage(e.to_string()))?;
+    Ok((table, diagram))
 }
 
 /// Locate every point of the file `points` in the diagram of `input`; write `cell,inside`.
@@ -25,18 +27,22 @@ pub(crate) fn locate(
             "the caps and the points cannot both be read from standard input".into(),
         ));
     }
-    let diagram = build(input, query)?;
-    let points = if is_npy(points) {
-        read_file(points, |reader| io::read_points_npy(reader))?
-    } else {
-        read_file(points, |reader| io::read_points(reader))?
-    };
+    let (table, diagram) = build(input, query)?;
+    let queries = read_points(points)?;
     let locator = Locator::new(&diagram);
     drop(diagram);
-    let cells = locator.locate_many(&points);
-    let inside: Vec<bool> = points.par_iter().map(|&u| locator.in_union(u)).collect();
+    let cells = locator.locate_many(&queries.points);
+    let inside: Vec<bool> = queries
+        .points
+        .par_iter()
+        .map(|&u| locator.in_union(u))
+        .collect();
+    let owner = table
+        .extra
+        .find(&["name", "id"])
+        .map(|k| (k, table.extra.names[k].as_str()));
     write_output(query.output.as_ref(), |out| {
-        io::write_locate_csv(&cells, &inside, out)
+        io::write_locate_csv(&cells, &inside, &queries.extra, owner, &table.extra, out)
     })?;
     Ok(ExitCode::SUCCESS)
 }
@@ -50,11 +56,17 @@ pub(crate) fn union(
     query: &QueryArgs,
 ) -> Result<ExitCode, Failure> {
     let radius = input.sphere_radius()?;
-    let diagram = build(input, query)?;
+    let (_, diagram) = build(input, query)?;
     let boundary = uni::union_boundary(&diagram);
     let shares = contributions.then(|| uni::cap_contributions(&diagram));
     write_output(query.output.as_ref(), |out| match format {
-        QueryFormat::Json => io::write_union_json(&boundary, radius, shares.as_deref(), out),
+        QueryFormat::Json => io::write_union_json(
+            &boundary,
+            |i| *diagram.plane(i),
+            radius,
+            shares.as_deref(),
+            out,
+        ),
         QueryFormat::Geojson => io::write_union_geojson(&diagram, &boundary, radius, out),
     })?;
     Ok(ExitCode::SUCCESS)
@@ -67,7 +79,7 @@ pub(crate) fn components(
     query: &QueryArgs,
 ) -> Result<ExitCode, Failure> {
     let radius = input.sphere_radius()?;
-    let diagram = build(input, query)?;
+    let (_, diagram) = build(input, query)?;
     let found = comp::components(&diagram);
     write_output(query.output.as_ref(), |out| match format {
         QueryFormat::Json => io::write_components_json(&found, out),

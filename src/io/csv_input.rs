@@ -3,46 +3,93 @@
 //!
 //! Format: a header line naming the columns (case-insensitive, surrounding spaces ignored),
 //! then one data row per line. `lon,lat` (also `longitude,latitude`) are degrees; `x,y,z` is
-//! any non-zero vector (see [`Cap`] for what the cap keeps of it). When both sets are present, `lon,lat` is used.
-//! `radius` is in the unit chosen by the caller. Fields may be quoted (`"Washington, D.C."`). Every other column is kept as text, per row,
-//! so that later output formats can echo it (a station name, say). Lines starting with `#`
-//! and blank lines are skipped and are not data rows. Every row must have as many fields as
-//! the header.
+//! any non-zero vector (see [`Cap`] for what the cap keeps of it). When both sets are present,
+//! `lon,lat` is used; `X,Y` without `Z` (a GIS export) is longitude, latitude in degrees. The
+//! radius column and its unit are chosen as `radius_column` says. Fields may be quoted
+//! (`"Washington, D.C."`). Every other column is kept as text, per row, so that the outputs
+//! can echo it (a station name, say). Lines starting with `#` and blank lines are skipped and
+//! are not data rows. Every row must have as many fields as the header.
+//!
+//! Fields are separated by commas, or by semicolons when the header line has semicolons and
+//! no comma (a spreadsheet export in a locale with decimal commas); numbers in such a file may
+//! then be written with a decimal comma (`12,5`).
 
+use super::radius_column::{self, RadiusChoice, RadiusSpec};
 use crate::cap::{lon_lat_to_vector, Cap, CapError, RadiusUnit};
 use std::io::Read;
 
-/// Caps read from CSV, in data-row order, with the columns that were not used.
-///
-/// No output carries the unused columns yet (only the tests read them), hence the `allow`.
+/// The columns of an input that no geometry was read from, kept per row for the outputs.
+#[derive(Clone, Debug, Default)]
+pub struct Columns {
+    /// Their names, in input order.
+    pub names: Vec<String>,
+    /// Row-major text values: row `i` owns `text[i * names.len()..][..names.len()]`.
+    text: Vec<Box<str>>,
+    /// The same values as JSON (strings quoted, numbers as numbers), when they came from JSON.
+    json: Option<Vec<Box<str>>>,
+}
+
+impl Columns {
+    /// Columns from their names and row-major values (text, and JSON when read from JSON).
+    pub(crate) fn new(
+        names: Vec<String>,
+        text: Vec<Box<str>>,
+        json: Option<Vec<Box<str>>>,
+    ) -> Columns {
+        Columns { names, text, json }
+    }
+
+    /// The values of row `row` as text.
+    pub fn text(&self, row: usize) -> &[Box<str>] {
+        let width = self.names.len();
+        &self.text[row * width..(row + 1) * width]
+    }
+
+    /// The values of row `row` as JSON, when they were read from JSON.
+    pub fn json(&self, row: usize) -> Option<&[Box<str>]> {
+        let width = self.names.len();
+        self.json
+            .as_ref()
+            .map(|json| &json[row * width..(row + 1) * width])
+    }
+
+    /// The first of the columns named (case-insensitively) one of `wanted`, in that order.
+    pub fn find(&self, wanted: &[&str]) -> Option<usize> {
+        wanted
+            .iter()
+            .find_map(|w| self.names.iter().position(|n| n.eq_ignore_ascii_case(w)))
+    }
+}
+
+/// Caps read from an input, in data-row order, with the columns that were not used.
 #[derive(Clone, Debug)]
-#[allow(dead_code)]
 pub struct CapTable {
     /// One cap per data row.
     pub caps: Vec<Cap>,
-    /// Names of the unused columns, in header order.
-    pub extra_columns: Vec<String>,
-    /// Row-major values of the unused columns: row `i` owns
-    /// `extra_values[i * extra_columns.len()..][..extra_columns.len()]`.
-    extra_values: Vec<Box<str>>,
+    /// The columns that were not used, per row.
+    pub extra: Columns,
+    /// The radius column read and its unit.
+    pub radius: RadiusChoice,
 }
 
 impl CapTable {
     /// A table of caps without other columns (read from a binary array).
-    pub(crate) fn from_caps(caps: Vec<Cap>) -> CapTable {
+    pub(crate) fn from_caps(caps: Vec<Cap>, radius: RadiusChoice) -> CapTable {
         CapTable {
             caps,
-            extra_columns: Vec::new(),
-            extra_values: Vec::new(),
+            extra: Columns::default(),
+            radius,
         }
     }
+}
 
-    /// The values of [`CapTable::extra_columns`] in data row `row`.
-    #[allow(dead_code)]
-    pub fn extra(&self, row: usize) -> &[Box<str>] {
-        let width = self.extra_columns.len();
-        &self.extra_values[row * width..(row + 1) * width]
-    }
+/// Query points read from an input, in data-row order, with the columns that were not used.
+#[derive(Clone, Debug)]
+pub struct PointTable {
+    /// One direction per data row (not normalised: the exact direction given).
+    pub points: Vec<[f64; 3]>,
+    /// The columns that were not used, per row.
+    pub extra: Columns,
 }
 
 /// Why an input file could not be read. Row errors name the 0-based data row, the 1-based
@@ -75,7 +122,29 @@ pub enum InputError {
     MissingColumn(&'static str),
     #[error("the header has no column `{0}`")]
     MissingNamedColumn(String),
-    #[error("the header has neither `lon,lat` nor `x,y,z` columns")]
+    #[error(
+        "no radius column: expected `radius` (or one of radius_km, radius_deg, radius_rad, \
+         radius_m), or name it with --radius-property"
+    )]
+    NoRadiusColumn,
+    #[error("several radius columns ({}): choose one with --radius-property", .0.join(", "))]
+    AmbiguousRadius(Vec<String>),
+    #[error(
+        "the radius column `{column}` says {named} but --radius-unit {flag} was given: drop the \
+         flag, or rename the column"
+    )]
+    UnitConflict {
+        column: String,
+        named: &'static str,
+        flag: &'static str,
+    },
+    /// A GeoJSON feature that is not a point with a radius (`feature` counts from 0).
+    #[error("feature {feature}: {problem}")]
+    Feature { feature: u64, problem: String },
+    #[error(
+        "the header has neither `lon,lat` (or `longitude,latitude`, or `X,Y` as exported by a \
+         GIS) nor `x,y,z` columns"
+    )]
     NoCentreColumns,
     #[error("no data rows (only a header, comments or blank lines)")]
     Empty,
@@ -138,16 +207,25 @@ enum CentreColumns {
 struct Layout {
     names: Vec<String>,
     centre: CentreColumns,
-    radius: Option<usize>,
+    /// `X,Y` read as longitude, latitude.
+    xy_degrees: bool,
+    radius: Option<(usize, RadiusChoice)>,
+    /// Whether numbers may have a decimal comma (a `;`-separated file).
+    decimal_comma: bool,
 }
 
 impl Layout {
-    fn new(names: Vec<String>, needs_radius: bool) -> Result<Layout, InputError> {
+    fn new(
+        names: Vec<String>,
+        radius: Option<&RadiusSpec>,
+        decimal_comma: bool,
+    ) -> Result<Layout, InputError> {
         let find = |wanted: &[&str]| {
             names
                 .iter()
                 .position(|n| wanted.iter().any(|w| n.eq_ignore_ascii_case(w)))
         };
+        let mut xy_degrees = false;
         let centre = match (
             find(&["lon", "longitude"]),
             find(&["lat", "latitude"]),
@@ -157,18 +235,26 @@ impl Layout {
             (_, _, [Some(x), Some(y), Some(z)]) => CentreColumns::Vector { xyz: [x, y, z] },
             (Some(_), None, _) => return Err(InputError::MissingColumn("lat")),
             (None, Some(_), _) => return Err(InputError::MissingColumn("lon")),
+            (None, None, [Some(lon), Some(lat), None]) => {
+                xy_degrees = true;
+                CentreColumns::LonLat { lon, lat }
+            }
             _ => return Err(InputError::NoCentreColumns),
         };
-        let radius = if needs_radius {
-            Some(find(&["radius"]).ok_or(InputError::MissingColumn("radius"))?)
-        } else {
-            None
-        };
+        let radius = radius
+            .map(|spec| radius_column::choose(&names, spec))
+            .transpose()?;
         Ok(Layout {
             names,
             centre,
+            xy_degrees,
             radius,
+            decimal_comma,
         })
+    }
+
+    fn radius_index(&self) -> Option<usize> {
+        self.radius.as_ref().map(|(k, _)| *k)
     }
 
     fn used(&self, column: usize) -> bool {
@@ -176,18 +262,37 @@ impl Layout {
             CentreColumns::LonLat { lon, lat } => column == lon || column == lat,
             CentreColumns::Vector { xyz } => xyz.contains(&column),
         };
-        centre || self.radius == Some(column)
+        centre || self.radius_index() == Some(column)
+    }
+
+    /// The columns that were not used, with the values `each_row` collected.
+    fn unused(&self, text: Vec<Box<str>>) -> Columns {
+        let names = (0..self.names.len())
+            .filter(|&k| !self.used(k))
+            .map(|k| self.names[k].clone())
+            .collect();
+        Columns::new(names, text, None)
     }
 
     /// The column a cap error is about.
     fn column_of(&self, error: &CapError) -> String {
-        let name = |k: usize| self.names[k].clone();
+        let name = |k: usize| {
+            if self.xy_degrees {
+                format!(
+                    "{} (X,Y are read as longitude,latitude in degrees)",
+                    self.names[k]
+                )
+            } else {
+                self.names[k].clone()
+            }
+        };
         match (&self.centre, error) {
             (_, CapError::NegativeRadius(_) | CapError::RadiusTooLarge { .. })
             | (_, CapError::BadSphereRadius(_))
-            | (_, CapError::NotFinite { what: "radius", .. }) => {
-                self.radius.map(name).unwrap_or_else(|| "radius".into())
-            }
+            | (_, CapError::NotFinite { what: "radius", .. }) => self
+                .radius_index()
+                .map(|k| self.names[k].clone())
+                .unwrap_or_else(|| "radius".into()),
             (
                 CentreColumns::LonLat { lon, .. },
                 CapError::NotFinite {
@@ -226,7 +331,12 @@ impl RowReader<'_> {
     fn number(&self, column: usize) -> Result<f64, InputError> {
         let text = self.record.field(column);
         let name = || self.layout.names[column].clone();
-        match text.parse::<f64>() {
+        let parsed = if self.layout.decimal_comma && text.contains(',') && !text.contains('.') {
+            text.replacen(',', ".", 1).parse::<f64>()
+        } else {
+            text.parse::<f64>()
+        };
+        match parsed {
             Err(_) => Err(self.error(name(), Problem::NotANumber(shortened(text)))),
             Ok(value) if value.is_infinite() && !names_infinity(text) => {
                 Err(self.error(name(), Problem::TooLarge(shortened(text))))
@@ -256,14 +366,15 @@ impl RowReader<'_> {
         }
     }
 
-    fn cap(&self, unit: RadiusUnit) -> Result<Cap, InputError> {
+    fn cap(&self) -> Result<Cap, InputError> {
         let centre = self.centre()?;
-        let radius_column = self
+        let (column, choice) = self
             .layout
             .radius
+            .as_ref()
             .expect("bug: reading a cap without a radius column");
-        let radius = self.number(radius_column)?;
-        Cap::from_vector(centre, radius, unit).map_err(|e| self.cap_error(e))
+        let radius = choice.value(self.number(*column)?);
+        Cap::from_vector(centre, radius, choice.cap_unit()).map_err(|e| self.cap_error(e))
     }
 
     fn point(&self) -> Result<[f64; 3], InputError> {
@@ -309,6 +420,8 @@ struct Records<'a> {
     ends: Vec<usize>,
     /// The file line where the current record starts.
     record_line: u64,
+    /// The field separator: `,`, or `;`.
+    delimiter: u8,
 }
 
 fn is_space(b: u8) -> bool {
@@ -324,7 +437,27 @@ impl<'a> Records<'a> {
             text: String::new(),
             ends: Vec::new(),
             record_line: 0,
+            delimiter: b',',
         }
+    }
+
+    /// Use `;` as the field separator when the next record's first line has semicolons and no
+    /// comma (call before reading the header); whether it does.
+    fn detect_semicolons(&mut self) -> Result<bool, SyntaxError> {
+        if !self.skip_ignored_lines()? {
+            return Ok(false);
+        }
+        let rest = &self.data[self.position..];
+        let end = rest
+            .iter()
+            .position(|&b| b == b'\n' || b == b'\r')
+            .unwrap_or(rest.len());
+        let line = &rest[..end];
+        let semicolons = line.contains(&b';') && !line.contains(&b',');
+        if semicolons {
+            self.delimiter = b';';
+        }
+        Ok(semicolons)
     }
 
     fn peek(&self) -> Option<u8> {
@@ -428,13 +561,16 @@ impl<'a> Records<'a> {
                 while self.peek().is_some_and(is_space) {
                     self.position += 1;
                 }
-                if !matches!(self.peek(), None | Some(b',' | b'\n' | b'\r')) {
+                if !matches!(self.peek(), None | Some(b'\n' | b'\r'))
+                    && self.peek() != Some(self.delimiter)
+                {
                     return Err(error(self.line, "text after the closing quote of a field"));
                 }
             } else {
                 while let Some(b) = self.peek() {
                     match b {
-                        b',' | b'\n' | b'\r' => break,
+                        b'\n' | b'\r' => break,
+                        _ if b == self.delimiter => break,
                         b'"' => {
                             return Err(error(
                                 self.line,
@@ -456,7 +592,7 @@ impl<'a> Records<'a> {
                 Err(_) => return Err(error(self.line, "bytes that are not UTF-8")),
             }
             self.ends.push(self.text.len());
-            if self.peek() == Some(b',') {
+            if self.peek() == Some(self.delimiter) {
                 self.position += 1;
                 continue;
             }
@@ -478,7 +614,7 @@ impl<'a> Records<'a> {
 /// Read every data row of `input`, calling `each` with the resolved layout and the row.
 fn for_each_row<R: Read>(
     mut input: R,
-    needs_radius: bool,
+    radius: Option<&RadiusSpec>,
     mut each: impl FnMut(&RowReader<'_>) -> Result<(), InputError>,
 ) -> Result<Layout, InputError> {
     let mut data = Vec::new();
@@ -495,6 +631,7 @@ fn for_each_row<R: Read>(
         column: format!("{}", e.field + 1),
         message: e.message,
     };
+    let semicolons = records.detect_semicolons().map_err(header_error)?;
     if !records.next().map_err(header_error)? {
         return Err(InputError::NoHeader);
     }
@@ -516,7 +653,7 @@ fn for_each_row<R: Read>(
             });
         }
     }
-    let layout = Layout::new(names, needs_radius)?;
+    let layout = Layout::new(names, radius, semicolons)?;
     let mut row = 0u64;
     loop {
         let more = records.next().map_err(|e| InputError::Malformed {
@@ -555,12 +692,17 @@ fn for_each_row<R: Read>(
     Ok(layout)
 }
 
-/// Caps from CSV with a `radius` column in `unit`.
+/// Caps from CSV with a `radius` column (or the one `radius_<unit>` column) in `unit`.
 pub fn read_caps<R: Read>(input: R, unit: RadiusUnit) -> Result<CapTable, InputError> {
+    read_caps_as(input, &RadiusSpec::in_unit(unit))
+}
+
+/// Caps from CSV, the radius column and its unit chosen as `radius` says.
+pub fn read_caps_as<R: Read>(input: R, radius: &RadiusSpec) -> Result<CapTable, InputError> {
     let mut caps = Vec::new();
     let mut extra_values = Vec::new();
-    let layout = for_each_row(input, true, |row| {
-        caps.push(row.cap(unit)?);
+    let layout = for_each_row(input, Some(radius), |row| {
+        caps.push(row.cap()?);
         for k in 0..row.record.len() {
             if !row.layout.used(k) {
                 extra_values.push(row.record.field(k).into());
@@ -568,14 +710,11 @@ pub fn read_caps<R: Read>(input: R, unit: RadiusUnit) -> Result<CapTable, InputE
         }
         Ok(())
     })?;
-    let extra_columns = (0..layout.names.len())
-        .filter(|&k| !layout.used(k))
-        .map(|k| layout.names[k].clone())
-        .collect();
+    let extra = layout.unused(extra_values);
     Ok(CapTable {
         caps,
-        extra_columns,
-        extra_values,
+        extra,
+        radius: layout.radius.expect("bug: caps were read with a radius").1,
     })
 }
 
@@ -597,6 +736,25 @@ pub struct SiteTable {
 }
 
 impl SiteTable {
+    /// A table from its parts (see the fields); `fields` is row-major.
+    pub(crate) fn new(
+        columns: Vec<String>,
+        centres: Vec<[f64; 3]>,
+        values: Option<Vec<f64>>,
+        lon_lat: bool,
+        centre_columns: Vec<usize>,
+        fields: Vec<Box<str>>,
+    ) -> SiteTable {
+        SiteTable {
+            columns,
+            centres,
+            values,
+            lon_lat,
+            centre_columns,
+            fields,
+        }
+    }
+
     /// Every field of data row `row`, in header order.
     pub fn fields(&self, row: usize) -> &[Box<str>] {
         let width = self.columns.len();
@@ -611,7 +769,7 @@ pub fn read_sites<R: Read>(input: R, value_column: Option<&str>) -> Result<SiteT
     let mut values = Vec::new();
     let mut fields = Vec::new();
     let mut value_index = None;
-    let layout = for_each_row(input, false, |row| {
+    let layout = for_each_row(input, None, |row| {
         centres.push(row.point()?);
         if let Some(name) = value_column {
             let k = match value_index {
@@ -650,14 +808,23 @@ pub fn read_sites<R: Read>(input: R, value_column: Option<&str>) -> Result<SiteT
 }
 
 /// Query points from CSV with `lon,lat` (unit vectors) or `x,y,z` (the given non-zero
-/// vectors, not normalised: the query is their exact direction).
-pub fn read_points<R: Read>(input: R) -> Result<Vec<[f64; 3]>, InputError> {
+/// vectors, not normalised: the query is their exact direction), and the other columns.
+pub fn read_points<R: Read>(input: R) -> Result<PointTable, InputError> {
     let mut points = Vec::new();
-    for_each_row(input, false, |row| {
+    let mut extra_values = Vec::new();
+    let layout = for_each_row(input, None, |row| {
         points.push(row.point()?);
+        for k in 0..row.record.len() {
+            if !row.layout.used(k) {
+                extra_values.push(row.record.field(k).into());
+            }
+        }
         Ok(())
     })?;
-    Ok(points)
+    Ok(PointTable {
+        points,
+        extra: layout.unused(extra_values),
+    })
 }
 
 #[cfg(test)]
@@ -689,8 +856,8 @@ mod tests {
         assert_eq!(table.caps.len(), 2);
         assert_eq!(table.caps[0].centre(), [0.0, 0.0, 1.0]);
         assert_eq!(table.caps[1].centre(), [0.0, 1.0, 0.0]);
-        assert_eq!(table.extra_columns, vec!["name".to_string()]);
-        assert_eq!(&*table.extra(1)[0], "B");
+        assert_eq!(table.extra.names, vec!["name".to_string()]);
+        assert_eq!(&*table.extra.text(1)[0], "B");
     }
 
     #[test]
@@ -725,7 +892,7 @@ mod tests {
         let (row, line, column, _) = row_error(text);
         assert_eq!((row, line, column.as_str()), (2, 6, "lat"));
         let table = caps(&text.replace(",x,", ",5,")).unwrap();
-        assert_eq!(&*table.extra(1)[0], "two\n# lines");
+        assert_eq!(&*table.extra.text(1)[0], "two\n# lines");
     }
 
     #[test]
@@ -735,7 +902,7 @@ mod tests {
         assert!(matches!(caps("# only\n\n"), Err(InputError::NoHeader)));
         assert!(matches!(
             caps("lon,lat\n0,0\n"),
-            Err(InputError::MissingColumn("radius"))
+            Err(InputError::NoRadiusColumn)
         ));
         assert!(matches!(
             caps("lon,radius\n0,0\n"),
@@ -754,8 +921,10 @@ mod tests {
 
     #[test]
     fn points() {
-        let points = read_points("lon,lat\n0,0\n180,0\n".as_bytes()).unwrap();
-        assert_eq!(points, vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]);
+        let points = read_points("lon,lat,id\n0,0,a\n180,0,b\n".as_bytes()).unwrap();
+        assert_eq!(points.points, vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]);
+        assert_eq!(points.extra.names, vec!["id".to_string()]);
+        assert_eq!(&*points.extra.text(1)[0], "b");
         assert!(matches!(
             read_points("x,y,z\n0,0,0\n".as_bytes()),
             Err(InputError::Row {
@@ -812,7 +981,7 @@ mod tests {
         ));
         // Quoted fields with commas, quotes and line breaks are read as written.
         let table = caps("name,lon,lat,radius\n \"a, \"\"b\"\"\r\nc\" ,0,0,1\n").unwrap();
-        assert_eq!(&*table.extra(0)[0], "a, \"b\"\r\nc");
+        assert_eq!(&*table.extra.text(0)[0], "a, \"b\"\r\nc");
     }
 
     /// CRLF and CR-only files count lines like LF files, skip comments and blank lines alike.
@@ -826,5 +995,60 @@ mod tests {
             let table = caps(&text.replace(",x,", ",5,")).unwrap();
             assert_eq!(table.caps.len(), 2, "{end:?}");
         }
+    }
+
+    /// QGIS-style `X,Y` headers are longitude and latitude; a bad `Y` says how it was read.
+    #[test]
+    fn x_y_headers_are_lon_lat() {
+        let table = caps("X,Y,radius,name\n90,0,1,a\n").unwrap();
+        assert_eq!(table.caps[0].centre(), [0.0, 1.0, 0.0]);
+        assert_eq!(table.extra.names, vec!["name".to_string()]);
+        let (_, _, column, _) = row_error("X,Y,radius\n500000,4500000,1\n");
+        assert!(
+            column.starts_with("Y (X,Y are read as longitude,latitude"),
+            "{column}"
+        );
+        // With `Z` the three are a vector.
+        let table = caps("X,Y,Z,radius\n0,0,3,1\n").unwrap();
+        assert_eq!(table.caps[0].centre(), [0.0, 0.0, 1.0]);
+    }
+
+    /// A header with semicolons and no comma makes `;` the separator, and decimal commas
+    /// are read; a comma-separated file keeps `,` as the separator.
+    #[test]
+    fn semicolon_separated_with_decimal_commas() {
+        let table = caps("name;lon;lat;radius\n\"a;b\";90;0;1,5\nc;0;0;2\n").unwrap();
+        assert_eq!(table.caps[0].centre(), [0.0, 1.0, 0.0]);
+        assert_eq!(table.caps[0].radius(), 1.5f64.to_radians());
+        assert_eq!(&*table.extra.text(0)[0], "a;b");
+        let (row, line, column, problem) = row_error("lon;lat;radius\n0;0;1\n0;x;1\n");
+        assert_eq!((row, line, column.as_str()), (1, 3, "lat"));
+        assert_eq!(problem, Problem::NotANumber("x".into()));
+        assert!(matches!(
+            caps("lon,lat,radius\n0,0,1;5\n"),
+            Err(InputError::Row { .. })
+        ));
+    }
+
+    /// The radius unit follows the column's name; metres are read as kilometres / 1000.
+    #[test]
+    fn radius_unit_from_the_column_name() {
+        let spec = RadiusSpec {
+            column: None,
+            unit: None,
+            sphere_radius_km: 1000.0,
+        };
+        let table = read_caps_as("lon,lat,radius_km\n0,0,100\n".as_bytes(), &spec).unwrap();
+        assert_eq!(table.caps[0].radius(), 0.1);
+        assert_eq!(table.radius.column, "radius_km");
+        let table = read_caps_as("lon,lat,radius_m\n0,0,100000\n".as_bytes(), &spec).unwrap();
+        assert_eq!(table.caps[0].radius(), 0.1);
+        let table = read_caps_as("lon,lat,radius\n0,0,10\n".as_bytes(), &spec).unwrap();
+        assert_eq!(table.caps[0].radius(), 10f64.to_radians());
+        assert_eq!(table.radius.source, radius_column::UnitSource::Default);
+        assert!(matches!(
+            read_caps("lon,lat,radius_km\n0,0,10\n".as_bytes(), DEG),
+            Err(InputError::UnitConflict { .. })
+        ));
     }
 }

@@ -22,7 +22,8 @@
 //! The areas are `slvd`'s (exact combinatorics, rounded arithmetic); the geodesic area of a
 //! cell's polygon equals it up to rounding, the union's polygons lose a relative area below
 //! about 2e-7 to the chords of its circle arcs. Input columns named like one of the
-//! properties above are written with the prefix `input_`.
+//! properties above are written with the prefix `input_`; properties read from GeoJSON keep
+//! their JSON values, columns read from CSV are strings.
 
 use super::json_output::float;
 use super::CapTable;
@@ -167,7 +168,8 @@ pub fn write_diagram_geojson<W: Write>(
 ) -> io::Result<()> {
     let mut features = Collection::new(out)?;
     let names: Vec<String> = table
-        .extra_columns
+        .extra
+        .names
         .iter()
         .map(|name| {
             if RESERVED.contains(&name.as_str()) {
@@ -183,10 +185,14 @@ pub fn write_diagram_geojson<W: Write>(
         };
         let polygons = LonLat.polygons(&outline::cell_region(diagram, i));
         let w = features.feature(|w| {
-            for (name, value) in names.iter().zip(table.extra(i as usize)) {
+            let row = i as usize;
+            for (k, name) in names.iter().enumerate() {
                 text(w, name)?;
                 w.write_all(b":")?;
-                text(w, value)?;
+                match table.extra.json(row) {
+                    Some(json) => w.write_all(json[k].as_bytes())?,
+                    None => text(w, &table.extra.text(row)[k])?,
+                }
                 w.write_all(b",")?;
             }
             write!(w, "\"kind\":\"cell\",\"cell\":{i}")?;

@@ -5,7 +5,8 @@
 //! ```text
 //! {"n": <input rows>, "method": "clip"|"hull",
 //!  "vertices": [[x,y,z], ...],
-//!  "cells": [ {"vertices":[v0,v1,...], "neighbors":[g0,g1,...], "area": <sr>} | null, ... ],
+//!  "cells": [ {"vertices":[v0,v1,...], "neighbors":[g0,g1,...], "area": <sr>,
+//!              "area_km2": <area R^2>} | null, ... ],
 //!  "edges": [ {"cells":[i,j], "vertices":[a,b] | [], "normal":[x,y,z]}, ... ],
 //!  "delaunay": [[i,j], ...],
 //!  "duplicates": [[k,i], ...]}
@@ -17,6 +18,7 @@
 //! `vertices: []` marks an edge that is a whole great circle. Floats are printed with the
 //! shortest representation that reads back to the same f64.
 
+use super::radius_column::{RadiusChoice, UnitSource};
 use crate::diagram::Diagram;
 use crate::predicates::ExactCounts;
 use std::io::{self, Write};
@@ -25,6 +27,12 @@ use std::io::{self, Write};
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Summary {
     pub method: &'static str,
+    /// The radius column read.
+    pub radius_column: String,
+    /// Its unit (`deg`, `rad`, `km`, `m`).
+    pub radius_unit: &'static str,
+    /// Where the unit came from: `flag`, `column name` or `default`.
+    pub radius_unit_from: &'static str,
     /// Input rows, duplicates included.
     pub caps: usize,
     pub nonempty_cells: usize,
@@ -41,10 +49,23 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// The summary of `diagram`, built in `seconds` with `fallbacks` exact-stage runs.
-    pub fn new(diagram: &Diagram, fallbacks: ExactCounts, seconds: f64) -> Summary {
+    /// The summary of `diagram`, built in `seconds` with `fallbacks` exact-stage runs from
+    /// caps whose radii were read as `radius` says.
+    pub fn new(
+        diagram: &Diagram,
+        fallbacks: ExactCounts,
+        seconds: f64,
+        radius: &RadiusChoice,
+    ) -> Summary {
         Summary {
             method: diagram.method().name(),
+            radius_column: radius.column.clone(),
+            radius_unit: radius.unit.label(),
+            radius_unit_from: match radius.source {
+                UnitSource::Flag => "flag",
+                UnitSource::ColumnName => "column name",
+                UnitSource::Default => "default",
+            },
             caps: diagram.len(),
             nonempty_cells: diagram.nonempty_count(),
             vertices: diagram.vertices().len(),
@@ -122,8 +143,13 @@ fn array<W: Write, T>(
     out.write_all(b"]")
 }
 
-/// Write `diagram` in the JSON format above, buffered, followed by a newline.
-pub fn write_diagram_json<W: Write>(diagram: &Diagram, out: W) -> io::Result<()> {
+/// Write `diagram` in the JSON format above, buffered, followed by a newline;
+/// `sphere_radius_km` scales the areas to `area_km2`.
+pub fn write_diagram_json<W: Write>(
+    diagram: &Diagram,
+    sphere_radius_km: f64,
+    out: W,
+) -> io::Result<()> {
     let mut out = io::BufWriter::with_capacity(1 << 20, out);
     let w = &mut out;
     write!(
@@ -143,6 +169,8 @@ pub fn write_diagram_json<W: Write>(diagram: &Diagram, out: W) -> io::Result<()>
             indices(w, cell.neighbors.iter().copied())?;
             w.write_all(b",\"area\":")?;
             float(w, cell.area)?;
+            w.write_all(b",\"area_km2\":")?;
+            float(w, cell.area * sphere_radius_km * sphere_radius_km)?;
             w.write_all(b"}")
         }
     })?;

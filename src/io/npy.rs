@@ -13,6 +13,7 @@
 //! numbered from 0 like CSV data rows, and errors name the row and the column.
 
 use super::csv_input::{CapTable, InputError, Problem};
+use super::radius_column::{RadiusChoice, RadiusSpec};
 use crate::cap::{lon_lat_to_vector, normalise, Cap, CapError, RadiusUnit};
 use rayon::prelude::*;
 use std::io::{self, Read, Write};
@@ -395,7 +396,10 @@ pub fn read_caps_npy<R: Read>(mut input: R, unit: RadiusUnit) -> Result<CapTable
         };
         cap.map_err(|e| row_error(row, column_of(&e, lon_lat), Problem::Cap(e)))
     })?;
-    Ok(CapTable::from_caps(caps))
+    Ok(CapTable::from_caps(
+        caps,
+        RadiusChoice::unnamed(&RadiusSpec::in_unit(unit)),
+    ))
 }
 
 /// Query points (unit vectors, normalised once in f64) from a `.npy` float64 array: `N x 3`

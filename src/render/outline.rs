@@ -156,12 +156,18 @@ fn push_small_arc(
     }
 }
 
-/// A whole circle of a cap (its plane row) as a closed ring, starting anywhere.
-fn full_circle(row: &Row, step: f64) -> Vec<[f64; 3]> {
+/// The point where [`full_circle`] starts the circle of a cap (its plane row).
+pub(crate) fn full_circle_start(row: &Row) -> [f64; 3] {
     let c = normalise([row[0], row[1], row[2]]).unwrap_or([0.0, 0.0, 1.0]);
     let t = row[3] / (dot([row[0], row[1], row[2]], [row[0], row[1], row[2]])).sqrt();
     let e1 = perpendicular(c);
-    let start = normalise(add(scale(c, t), scale(e1, (1.0 - t * t).max(0.0).sqrt()))).unwrap_or(c);
+    normalise(add(scale(c, t), scale(e1, (1.0 - t * t).max(0.0).sqrt()))).unwrap_or(c)
+}
+
+/// A whole circle of a cap (its plane row) as a closed ring, starting at
+/// [`full_circle_start`].
+fn full_circle(row: &Row, step: f64) -> Vec<[f64; 3]> {
+    let start = full_circle_start(row);
     let mut ring = vec![start];
     push_small_arc(&mut ring, row, start, None, step);
     ring

@@ -24,7 +24,7 @@ import pytest
 import shapely
 import shapely.validation
 from pyproj import Geod
-from shapely.geometry import Point, shape
+from shapely.geometry import Point, mapping, shape
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SLVD = os.environ.get("SLVD", str(ROOT / "target" / "release" / "slvd"))
@@ -132,12 +132,25 @@ def case(request, tmp_path_factory):
         f.write("lon,lat\n")
         for lon, lat in points:
             f.write(f"{lon!r},{lat!r}\n")
+    # The same caps as GeoJSON Points written by shapely, the radius unit in the name.
+    geojson_file = directory / "caps.geojson"
+    features = [
+        {
+            "type": "Feature",
+            "geometry": mapping(Point(lon, lat)),
+            "properties": {"name": f"site-{k}", "radius_deg": r},
+        }
+        for k, (lon, lat, r) in enumerate(caps)
+    ]
+    with open(geojson_file, "w") as f:
+        json.dump({"type": "FeatureCollection", "features": features}, f)
     located = slvd("locate", str(caps_file), str(points_file)).splitlines()
     assert located[0].startswith("cell,inside")
     rows = [line.split(",") for line in located[1:]]
     return {
         "caps": caps,
         "file": str(caps_file),
+        "geojson": str(geojson_file),
         "points": points,
         "cells": [int(r[0]) for r in rows],
         "inside": [r[1] == "true" for r in rows],
@@ -250,3 +263,19 @@ def test_components(case):
         assert relative(geodesic_area_km2(geometry), props["area_km2"]) < REL
         total += props["area_sr"]
     assert relative(total, union["area"]) < 1e-12
+
+
+def test_geojson_input_round_trip(case):
+    """Caps read from GeoJSON Points (written by shapely) give the same cells as from CSV,
+    and the `name` property comes back on each cell."""
+    from_csv = json.loads(slvd("diagram", case["file"], "--format", "geojson"))
+    from_geojson = json.loads(slvd("diagram", case["geojson"], "--format", "geojson"))
+    assert from_geojson == from_csv
+    for feature in from_geojson["features"]:
+        props = feature["properties"]
+        if props["kind"] == "cell":
+            assert props["name"] == f"site-{props['cell']}"
+            assert "radius_deg" not in props
+            check_polygons(shape(feature["geometry"]))
+    union = json.loads(slvd("union", case["geojson"]))
+    assert union == json.loads(slvd("union", case["file"]))
