@@ -63,6 +63,15 @@ pub struct Edge {
     pub vertices: Option<[u32; 2]>,
 }
 
+impl Edge {
+    /// The edge between `cells` (the smaller id first) with endpoints `vertices`,
+    /// counter-clockwise around `cells[0]`, or `None` for a full great circle; for building a
+    /// claimed diagram to certify.
+    pub fn new(cells: [u32; 2], vertices: Option<[u32; 2]>) -> Edge {
+        Edge { cells, vertices }
+    }
+}
+
 /// A non-empty cell, borrowed from its diagram: a spherical polygon (or, with no vertex, a
 /// hemisphere or the whole sphere).
 #[derive(Clone, Copy, Debug)]
