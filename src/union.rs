@@ -236,12 +236,18 @@ impl Circle {
 fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
     let (ca, cb) = (Circle::of(a), Circle::of(b));
     let (va, vb) = (centre(a), centre(b));
-    let n = accurate_cross(&va, &vb);
+    // `c_a x c_b` and `m` are formed from row `a` scaled by 2^600 (exactly), so that neither
+    // underflows for centres less than 1e-292 rad apart; `n` is that multiple of `c_a x c_b`.
+    let a_up = a.map(|x| x * UP);
+    let n = accurate_cross(&centre(&a_up), &vb);
+    // Its norm after scaling by its largest entry (its squares would overflow).
+    let largest = n.amax();
+    let n_norm = largest * (n / largest).norm();
     let scale = va.norm() * vb.norm();
-    let sin_d = n.norm() / scale;
+    let sin_d = n_norm / UP / scale;
     let cos_psi = if sin_d < ca.sin_r * ca.sin_r {
-        let m = v3(bisector_normal(a, b));
-        m.dot(&ca.axis) / (ca.sin_r * n.norm())
+        let m = v3(bisector_normal(&a_up, b));
+        m.dot(&ca.axis) / (ca.sin_r * n_norm)
     } else {
         let cos_d = va.dot(&vb) / scale;
         let vers_d = if cos_d > 0.0 {
@@ -256,12 +262,15 @@ fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
     // tangent circles the computed cosine may be ulps beyond 1; no decision depends on it.
     .clamp(-1.0, 1.0);
     let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
-    let e2 = n / n.norm();
+    let e2 = n / n_norm;
     let e1 = e2.cross(&ca.axis);
     let sign = if branch == Branch::Plus { 1.0 } else { -1.0 };
     let x = ca.axis * ca.cos_r + (e1 * cos_psi + e2 * (sign * sin_psi)) * ca.sin_r;
     x.normalize()
 }
+
+/// The power of two (2^600) by which [`crossing_point`] scales a row before its products.
+const UP: f64 = f64::from_bits((1023 + 600) << 52);
 
 /// Signed area of the spherical triangle `o, p, q` (positive when counter-clockwise seen
 /// from outside), from the offsets `p - o`, `q - o` so that tiny triangles keep their

@@ -346,3 +346,35 @@ fn union_with_a_near_hemisphere_matches_sampling() {
         }
     }
 }
+
+/// Two caps one ulp below 90 degrees whose centres are less than 1e-300 rad apart (found by the
+/// property tests): their circles cross, and the cross product of the centres underflowed, so
+/// the crossing points and the area were NaN. The union is one such cap, `2 pi (1 - cos r)`.
+#[test]
+fn union_of_caps_with_centres_a_subnormal_apart() {
+    let r = FRAC_PI_2.next_down();
+    let pairs = [
+        (
+            [0.0, -1.609503545427571e258, 0.0],
+            [0.0, -1.2068501218334638e162, 2.9813159243861873e-162],
+        ),
+        (
+            [-0.0, -4.619791713038435e-132, 0.0],
+            [0.0, -4.064304818733497e50, -1.0040166925816281e-273],
+        ),
+    ];
+    let expected = 2.0 * PI * (1.0 - r.cos());
+    for (a, b) in pairs {
+        let caps = [
+            Cap::from_vector(a, r, RAD).unwrap(),
+            Cap::from_vector(b, r, RAD).unwrap(),
+        ];
+        for method in [Method::Clip, Method::Hull] {
+            let area = union_boundary(&build(&caps, method)).area;
+            assert!(
+                (area - expected).abs() < 1e-12,
+                "{method:?}: {area}, not {expected}"
+            );
+        }
+    }
+}

@@ -274,15 +274,18 @@ fn centre_gap<N: Number>(a: &Row, b: &Row) -> N {
 /// Whether the cap of row `a` is non-empty (`|c|^2 >= t^2`; a cap of radius 0 whose rounded
 /// centre is shorter than 1 is empty). Exact.
 pub fn cap_nonempty(a: &Row) -> bool {
-    float_filter::emptiness_sign(a)
-        .unwrap_or_else(|| decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a)))
-        != Sign::Negative
+    float_filter::emptiness_sign(a).unwrap_or_else(|| cap_extent(a)) != Sign::Negative
 }
 
 /// `sign(|c|^2 - t^2)` for the row `a = (c, t)`, exactly: `Positive` = a cap of positive
 /// radius, `Zero` = a single point, `Negative` = empty.
+///
+/// For normalised rows the value is a few ulps at most, often exactly zero, so no plain
+/// filter decides it; it is summed exactly in f64 expansions instead, and only rows with
+/// entries below `2^-480` (or above `2^480`) in magnitude go to the interval and dyadic stages.
 pub fn cap_extent(a: &Row) -> Sign {
-    decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a))
+    super::expansion::emptiness_expansion(a)
+        .unwrap_or_else(|| decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a)))
 }
 
 /// `a x b` in one coordinate (`k`), the polynomial tested by [`same_direction`].
@@ -593,6 +596,46 @@ mod tests {
             }
         }
         assert!(undecided > 0, "near-tangent cases reach the exact stage");
+    }
+
+    /// The expansion stage of `cap_extent` agrees with the dyadic stage on the rows where no
+    /// filter can decide: normalised centres with `t = 1` (often an ulp off unit length, or
+    /// exactly unit), the same shortened by an ulp, and rows with tiny or huge entries.
+    #[test]
+    fn emptiness_expansion_agrees_with_exact_stage() {
+        let mut state = 4242u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut seen = [0usize; 3];
+        for case in 0..20_000 {
+            let v = [next(), next(), next()];
+            let c = crate::cap::normalise(v).expect("non-zero");
+            let row: Row = match case % 5 {
+                0 => [c[0], c[1], c[2], 1.0],
+                1 => [c[0] * (1.0 - f64::EPSILON), c[1], c[2], 1.0],
+                2 => [c[0], 0.0, 0.0, c[0].abs()],
+                3 => [c[0] * 1e-150, c[1] * 1e-150, c[2] * 1e-150, 1e-150],
+                _ => [c[0], c[1], c[2], next().abs()],
+            };
+            let exact = emptiness::<Exact>(&row).sign();
+            seen[exact as usize] += 1;
+            assert_eq!(cap_extent(&row), exact, "{row:?}");
+            if let Some(sign) = super::super::expansion::emptiness_expansion(&row) {
+                assert_eq!(sign, exact, "{row:?}");
+            }
+        }
+        assert!(
+            seen.iter().all(|&k| k > 1000),
+            "every sign occurs: {seen:?}"
+        );
+        assert_eq!(
+            super::super::expansion::emptiness_expansion(&[1e-200, 0.0, 0.0, 1e-200]),
+            None
+        );
     }
 
     /// Exact rational arithmetic on a second formulation of the circle predicates, derived

@@ -150,6 +150,30 @@ pub(super) fn orient4_expansion_plus(
     (top.abs() > certain).then(|| Sign::of(*top))
 }
 
+/// Nonzero entries of [`emptiness_expansion`] must lie in `[2^-480, 2^480]`: their squares
+/// are then at least `2^-960`, so the error term of each two-product is representable (it is
+/// at least `2^-1066`), and no sum overflows.
+const SQUARE_SMALLEST: f64 = f64::from_bits((1023 - 480) << 52); // 2^-480
+const SQUARE_LARGEST: f64 = f64::from_bits((1023 + 480) << 52); // 2^480
+
+/// The exact sign of `a_0^2 + a_1^2 + a_2^2 - a_3^2` (the emptiness `|c|^2 - t^2` of a cap's
+/// row): eight error-free products summed exactly into an expansion, whose sign is that of its
+/// largest component. `None` when a nonzero entry is outside the range where this is exact
+/// (`papers/exact-predicates.md`, "Emptiness by expansions").
+pub(super) fn emptiness_expansion(a: &Row) -> Option<Sign> {
+    let mut sum = Expansion::<16>::new();
+    for (k, &x) in a.iter().enumerate() {
+        if x != 0.0 && !(SQUARE_SMALLEST..=SQUARE_LARGEST).contains(&x.abs()) {
+            return None;
+        }
+        let (square, error) = two_product(x, x);
+        let sign = if k == 3 { -1.0 } else { 1.0 };
+        sum.grow(sign * error);
+        sum.grow(sign * square);
+    }
+    Some(sum.sign())
+}
+
 /// `det = det [a; b; c; d]` (`det` must be empty), or `None` when an entry is out of range.
 /// Written in place: returned by value, the expansion was copied on every call.
 fn det4(a: &Row, b: &Row, c: &Row, d: &Row, det: &mut Expansion<CAPACITY>) -> Option<()> {
