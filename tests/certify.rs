@@ -111,10 +111,10 @@ fn rebuild_edges(lists: &mut Lists) {
         let m = vertices.len();
         for (k, &j) in neighbors.iter().enumerate() {
             if j > i as u32 {
-                edges.push(Edge {
-                    cells: [i as u32, j],
-                    vertices: (m > 0).then(|| [vertices[k], vertices[(k + 1) % m]]),
-                });
+                edges.push(Edge::new(
+                    [i as u32, j],
+                    (m > 0).then(|| [vertices[k], vertices[(k + 1) % m]]),
+                ));
             }
         }
     }

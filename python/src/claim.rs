@@ -93,10 +93,7 @@ pub(crate) fn claim_from_regions(
                 .map_or(i as u32, |&(_, j)| j);
             neighbors.push(j);
             if j as usize > i {
-                edges.push(Edge {
-                    cells: [i as u32, j],
-                    vertices: Some([a, b]),
-                });
+                edges.push(Edge::new([i as u32, j], Some([a, b])));
             }
         }
         edges[first..].sort_unstable_by_key(|e: &Edge| e.cells);
