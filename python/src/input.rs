@@ -2,6 +2,7 @@
 //! row and the reason, so that Python raises `ValueError` before any construction starts.
 
 use numpy::ndarray::{ArrayView1, ArrayView2};
+use rayon::prelude::*;
 use spherical_laguerre::{Cap, CapError, RadiusUnit};
 
 /// Caps from `points` (an `(N, 3)` view, any strides) seen from `center`, with angular radii
@@ -15,12 +16,21 @@ pub(crate) fn caps_from_points(
     let n = rows_of(points, "points")?;
     check_length(radii, n, "radii")?;
     check_center(center)?;
-    (0..n)
+    // In parallel; the error reported is the first bad row's, whatever the threads.
+    let caps: Vec<Result<Cap, CapError>> = (0..n)
+        .into_par_iter()
+        .with_min_len(1 << 12)
         .map(|i| {
             let row = points.row(i);
             let direction = [0, 1, 2].map(|k| row[k] - center[k]);
             let radius = radii.map_or(0.0, |r| r[i]);
-            Cap::from_vector(direction, radius, RadiusUnit::Radians).map_err(|e| match e {
+            Cap::from_vector(direction, radius, RadiusUnit::Radians)
+        })
+        .collect();
+    caps.into_iter()
+        .enumerate()
+        .map(|(i, cap)| {
+            cap.map_err(|e| match e {
                 CapError::ZeroCentre => format!(
                     "row {i}: points[{i}] - center is the zero vector, which has no direction"
                 ),
