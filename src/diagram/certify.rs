@@ -275,14 +275,6 @@ fn renumbered_edges(edges: &[Edge], new_cell: &[u32], new_vertex: &[u32]) -> Vec
     sorted
 }
 
-impl Edge {
-    /// An edge between `cells` with end vertices `vertices` (`None` for a full great circle),
-    /// as a claim gives it to [`ClaimedDiagram::set_edges`]; nothing is checked here.
-    pub fn new(cells: [u32; 2], vertices: Option<[u32; 2]>) -> Edge {
-        Edge { cells, vertices }
-    }
-}
-
 impl From<&Diagram> for ClaimedDiagram {
     fn from(diagram: &Diagram) -> ClaimedDiagram {
         let mut claim = ClaimedDiagram::new(diagram.vertices().to_vec());
