@@ -1,9 +1,11 @@
 //! `slvd fit` (radii that give every cell a prescribed area) and `slvd relax` (centroidal
 //! diagrams with prescribed areas), both writing CSV that `slvd diagram` reads back.
 
+use super::progress::Progress;
 use super::{write_output, Failure, UnitArg};
 use clap::{Args, ValueEnum};
 use spherical_laguerre::cap::{Cap, RadiusUnit, EARTH_RADIUS_KM};
+use spherical_laguerre::fit::steps::{LLOYD, NEWTON};
 use spherical_laguerre::fit::RelaxOptions;
 use spherical_laguerre::io::SiteTable;
 use spherical_laguerre::{diagram, fit_radii, relax, Fit, FitError, FitOptions, Method};
@@ -118,7 +120,10 @@ pub(crate) fn fit(args: &FitArgs, target: &str) -> Result<ExitCode, Failure> {
         .clone()
         .expect("bug: a value column was asked for");
     let start = Instant::now();
-    let (fit, library_converged) = match fit_radii(&table.centres, &targets, &options) {
+    let bar = Progress::new("fit", options.max_iterations as u64, "Newton steps", true);
+    let fitted = bar.follow(&NEWTON, || fit_radii(&table.centres, &targets, &options));
+    drop(bar);
+    let (fit, library_converged) = match fitted {
         Ok(fit) => (fit, true),
         Err(FitError::NotConverged { best }) => (*best, false),
         Err(error) => return Err(Failure::Usage(format!("{}: {error}", args.input))),
@@ -148,8 +153,12 @@ pub(crate) fn relax_command(
         fit: fit_options,
     };
     let start = Instant::now();
-    let relaxed = relax(&table.centres, table.values.as_deref(), &options)
-        .map_err(|error| Failure::Usage(format!("{}: {error}", args.input)))?;
+    let bar = Progress::new("relax", iterations as u64, "Lloyd steps", true);
+    let relaxed = bar.follow(&LLOYD, || {
+        relax(&table.centres, table.values.as_deref(), &options)
+    });
+    drop(bar);
+    let relaxed = relaxed.map_err(|error| Failure::Usage(format!("{}: {error}", args.input)))?;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
         "slvd relax: largest centre-to-centroid distance {:e} rad after {iterations} Lloyd steps",

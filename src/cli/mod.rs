@@ -7,6 +7,7 @@ mod fit;
 mod gen;
 mod memory;
 mod picture;
+mod progress;
 mod queries;
 mod verify;
 
@@ -20,7 +21,7 @@ use spherical_laguerre::io::{
 };
 use spherical_laguerre::planes::Planes;
 use spherical_laguerre::predicates::{exact_counts, ExactCounts};
-use spherical_laguerre::{diagram_of_planes, Diagram, Method};
+use spherical_laguerre::{Diagram, Method};
 use std::fs::File;
 use std::io::Write;
 use std::path::PathBuf;
@@ -439,12 +440,29 @@ fn emit<W: Write>(
 }
 
 /// Build the diagram of `caps` (at least one) and measure the construction: the exact
-/// fallbacks it caused and its time in seconds, from the caps to the finished diagram.
+/// fallbacks it caused and its time in seconds, from the caps to the finished diagram. From
+/// [`progress::CAPS`] caps on, a bar shows the stage on a terminal.
 pub(crate) fn construct(caps: &[Cap], method: Method) -> (Diagram, ExactCounts, f64) {
     reuse_freed_memory();
+    let bar = progress::Progress::new("diagram", 3, "stages", caps.len() >= progress::CAPS);
     let before = exact_counts();
     let start = Instant::now();
-    let diagram = diagram_of_planes(Planes::new(caps), method);
+    bar.stage("preparing the caps");
+    let planes = Planes::new(caps);
+    bar.advance(1);
+    let complex = match method {
+        Method::Clip => {
+            bar.stage("clipping I(G) (Algorithm 1)");
+            spherical_laguerre::clip::dual_complex(&planes)
+        }
+        Method::Hull => {
+            bar.stage("the hull of the dual points (Algorithm 2)");
+            spherical_laguerre::hull::dual_complex(&planes)
+        }
+    };
+    bar.advance(1);
+    bar.stage("cells, edges and areas");
+    let diagram = spherical_laguerre::diagram::build(planes, complex, method);
     let seconds = start.elapsed().as_secs_f64();
     (diagram, exact_counts().since(&before), seconds)
 }

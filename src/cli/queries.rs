@@ -1,5 +1,6 @@
 //! `slvd locate`, `slvd union`, `slvd components`: the queries answered through the diagram.
 
+use super::progress::{self, Progress};
 use super::{read_points, write_output, Failure, InputArgs, QueryArgs, QueryFormat};
 use rayon::prelude::*;
 use spherical_laguerre::io::{self, CapTable};
@@ -31,12 +32,18 @@ pub(crate) fn locate(
     let queries = read_points(points)?;
     let locator = Locator::new(&diagram);
     drop(diagram);
-    let cells = locator.locate_many(&queries.points);
-    let inside: Vec<bool> = queries
-        .points
-        .par_iter()
-        .map(|&u| locator.in_union(u))
-        .collect();
+    let n = queries.points.len();
+    // In about a hundred chunks when a bar is shown: each is still parallel inside.
+    let chunk = (n / 100).max(1 << 16);
+    let bar = Progress::new("locate", n as u64, "points", n >= progress::POINTS);
+    let mut cells = Vec::with_capacity(n);
+    let mut inside = Vec::with_capacity(n);
+    for part in queries.points.chunks(chunk) {
+        cells.extend(locator.locate_many(part));
+        inside.par_extend(part.par_iter().map(|&u| locator.in_union(u)));
+        bar.advance(part.len() as u64);
+    }
+    drop(bar);
     let owner = table
         .extra
         .find(&["name", "id"])

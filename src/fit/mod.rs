@@ -13,6 +13,17 @@ mod hessian;
 mod newton;
 mod relax;
 
+/// Steps taken so far by the fits of this process, for a progress display to poll from
+/// another thread (the command line's bars); nothing in the library reads them.
+pub(crate) mod steps {
+    use std::sync::atomic::AtomicU64;
+
+    /// Newton steps accepted, over all fits.
+    pub static NEWTON: AtomicU64 = AtomicU64::new(0);
+    /// Lloyd steps finished, over all relaxations.
+    pub static LLOYD: AtomicU64 = AtomicU64::new(0);
+}
+
 pub use relax::{relax, LloydStep, RelaxOptions, Relaxed};
 
 use crate::cap::{normalise, Cap, RadiusUnit};

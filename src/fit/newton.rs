@@ -162,6 +162,7 @@ pub(crate) fn newton(
             break;
         };
         iterations += 1;
+        super::steps::NEWTON.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         weights = trial;
         current = evaluation;
         residual = trial_residual;

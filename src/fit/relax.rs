@@ -95,6 +95,7 @@ pub fn relax(
             max_relative_error: fit.max_relative_error,
             newton_steps: fit.iterations,
         });
+        super::steps::LLOYD.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         problem.centres = centroids
             .into_iter()
             .map(|g| normalise(g).expect("bug: a centroid is a unit vector"))
