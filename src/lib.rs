@@ -93,6 +93,7 @@ mod prefetch;
 mod properties;
 #[cfg(feature = "cli")]
 mod render;
+mod tiles;
 pub mod union;
 mod vector;
 
@@ -121,6 +122,12 @@ pub enum Error {
     /// More caps than the diagram's 32-bit indices can name.
     #[error("{0} caps: at most 4294967294 are supported")]
     TooManyCaps(usize),
+}
+
+/// [`components()`] with a locator already built for the same diagram, which it would
+/// otherwise build itself (most of its cost). `locator` must be `diagram.locator()`'s equal.
+pub fn components_with_locator(diagram: &Diagram, locator: &Locator) -> Components {
+    components::components_with(diagram, locator)
 }
 
 /// The largest number of caps: every index fits a `u32`, with `u32::MAX` left free.
@@ -166,10 +173,7 @@ pub fn diagram(caps: &[Cap], method: Method) -> Result<Diagram, Error> {
 
 /// The diagram of prepared planes (at least one), built by `method`.
 pub(crate) fn diagram_of_planes(planes: planes::Planes, method: Method) -> Diagram {
-    let complex = match method {
-        Method::Clip => clip::dual_complex(&planes),
-        Method::Hull => hull::dual_complex(&planes),
-    };
+    let complex = tiles::dual_complex(&planes, method);
     diagram::build(planes, complex, method)
 }
 
