@@ -450,16 +450,11 @@ pub(crate) fn construct(caps: &[Cap], method: Method) -> (Diagram, ExactCounts, 
     bar.stage("preparing the caps");
     let planes = Planes::new(caps);
     bar.advance(1);
-    let complex = match method {
-        Method::Clip => {
-            bar.stage("clipping I(G) (Algorithm 1)");
-            spherical_laguerre::clip::dual_complex(&planes)
-        }
-        Method::Hull => {
-            bar.stage("the hull of the dual points (Algorithm 2)");
-            spherical_laguerre::hull::dual_complex(&planes)
-        }
-    };
+    bar.stage(match method {
+        Method::Clip => "clipping I(G) (Algorithm 1)",
+        Method::Hull => "the hull of the dual points (Algorithm 2)",
+    });
+    let complex = spherical_laguerre::tiles::dual_complex(&planes, method);
     bar.advance(1);
     bar.stage("cells, edges and areas");
     let diagram = spherical_laguerre::diagram::build(planes, complex, method);
