@@ -24,8 +24,8 @@ use crate::diagram::{DualComplex, FacetComplex, Method};
 use crate::parallel::{map_chunks, map_indices};
 use crate::planes::{curve_order, Planes};
 use crate::predicates::{add_counts, counted};
-use crate::predicates::{plane_normal, Row};
-use crate::vector::{dot, dual_point};
+use crate::predicates::{plane_normal, Row, U, UNDERFLOW_GUARD};
+use crate::vector::{cross, dot, dual_point, sub};
 use crate::{clip, hull};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -33,9 +33,9 @@ use rustc_hash::FxHashMap;
 /// Fewest distinct planes for which the construction is split: below this the split costs
 /// more than it saves.
 const MIN_PLANES_TO_SPLIT: usize = 200_000;
-/// Number of tiles. It depends on nothing but this constant, so that the work done, and with
-/// it the exact-stage counts, are the same for every thread count; the tiles run in parallel
-/// when rayon has the threads.
+/// Number of tiles, built in parallel; the split is used only when rayon has a thread for each
+/// (on one thread it would cost more than the whole construction). The diagram does not depend
+/// on it; the exact-stage counts do, since the tiles run their own predicates.
 const TILES: usize = 2;
 /// The halo's width in mean point spacings `sqrt(4 pi / n)`.
 const HALO_SPACINGS: f64 = 10.0;
@@ -56,7 +56,7 @@ const BORDER: u32 = u32::MAX;
 /// planes.
 pub(crate) fn dual_complex(planes: &Planes, method: Method) -> DualComplex {
     let distinct = planes.distinct();
-    if distinct.len() >= MIN_PLANES_TO_SPLIT {
+    if distinct.len() >= MIN_PLANES_TO_SPLIT && rayon::current_num_threads() >= TILES {
         if let Some(complex) = tiled(planes, &distinct, TILES, method) {
             return DualComplex::Polytope(complex);
         }
@@ -225,7 +225,7 @@ fn keep(
             .min_by_key(|&k| global[corner(slots.start + k)])
             .expect("bug: empty facet");
         let row = |k: usize| &rows[corner(slots.start + (first + k) % m)];
-        let n = plane_normal(row(0), row(m / 3), row(2 * m / 3))?;
+        let n = certificate_normal(row(0), row(m / 3), row(2 * m / 3))?;
         if !tile.owns(n[2]) {
             continue;
         }
@@ -257,6 +257,33 @@ fn keep(
         kept.offsets.push(kept.corners.len() as u32);
     }
     Some(kept)
+}
+
+/// Relative accuracy the certificate asks of a facet's rounded normal, `2^-30`
+/// (`papers/tiles.md`, section 3).
+const CERTIFICATE_NORMAL_ACCURACY: f64 = f64::from_bits((1023 - 30) << 52);
+
+/// The outward unit normal of the plane through the dual points of `a, b, c` (counter-clockwise
+/// from outside), accurate to [`CERTIFICATE_NORMAL_ACCURACY`]: the rounded cross product of the
+/// dual points' differences when its error bound allows, else [`plane_normal`]. A function of
+/// the three rows alone, so every tile finds the same normal for the same facet.
+fn certificate_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
+    let [pa, pb, pc] = [a, b, c].map(dual_point);
+    let (d1, d2) = (sub(pb, pa), sub(pc, pa));
+    let normal = cross(d1, d2);
+    // The error bound of `plane_normal_of_points` (predicates::orient), for the same formula.
+    let largest = |v: [f64; 3]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let m = largest(pa).max(largest(pb)).max(largest(pc));
+    let (big1, big2) = (largest(d1), largest(d2));
+    let delta = 3.0 * U * m;
+    let error = 2.0 * (2.0 * delta * (big1 + big2) + 2.0 * delta * delta + 6.0 * U * big1 * big2);
+    let size = largest(normal);
+    if !(size.is_finite() && size > UNDERFLOW_GUARD && error <= size * CERTIFICATE_NORMAL_ACCURACY)
+    {
+        return plane_normal(a, b, c);
+    }
+    let scale = 1.0 / dot(normal, normal).sqrt();
+    Some(normal.map(|x| x * scale))
 }
 
 /// One complex from the tiles' kept facets over the local ids of `generators`, or `None` when

@@ -1,5 +1,6 @@
 //! `--threads N`: every output of `slvd` is the same byte for byte for every thread count,
-//! and so are the exact-fallback counts of the summary (counted on worker threads too).
+//! and so are the exact-fallback counts of the summary (counted on worker threads too) below
+//! the size where the construction is split into tiles.
 
 use std::process::Command;
 
@@ -79,8 +80,9 @@ fn outputs_do_not_depend_on_the_thread_count() {
     std::fs::remove_dir_all(dir).ok();
 }
 
-/// Above the size where the construction is split into tiles, the diagram and the summary's
-/// counts are still the same for every thread count, and both methods give the same arrays.
+/// Above the size where the construction is split into tiles (with two threads or more), the
+/// diagram is still the same for every thread count, and both methods give the same arrays.
+/// (The summary's exact-stage counts differ there: the tiles run predicates of their own.)
 #[test]
 fn split_construction_does_not_depend_on_the_thread_count() {
     let dir = std::env::temp_dir().join(format!("slvd-threads-split-{}", std::process::id()));
@@ -106,9 +108,6 @@ fn split_construction_does_not_depend_on_the_thread_count() {
     assert!(arrays.len() > 1000);
     assert!(arrays == run(2, "hull", "npz"), "hull npz with 2 threads");
     assert!(arrays == run(2, "clip", "npz"), "clip npz with 2 threads");
-    for method in ["clip", "hull"] {
-        let one = fallbacks(&run(1, method, "summary"));
-        assert_eq!(one, fallbacks(&run(2, method, "summary")), "{method}");
-    }
+    assert!(arrays == run(3, "clip", "npz"), "clip npz with 3 threads");
     std::fs::remove_dir_all(dir).ok();
 }
