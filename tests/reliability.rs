@@ -388,3 +388,64 @@ fn union_of_caps_with_centres_a_subnormal_apart() {
         }
     }
 }
+
+/// Cell areas of a lune diagram with a far dual point beside two nearly equal ones (found by
+/// the property tests): the near-hemisphere's lune has an angle next to pi, and reading the
+/// sign of a tiny cross product gave it the area -2 pi. Areas against brute-force ownership
+/// of 100,000 sampled directions (standard deviation at most 0.02 sr; the bound is five).
+#[test]
+fn lune_next_to_a_hemisphere_has_its_area() {
+    let rows = [
+        ([0.23453956980694574, 0.0, -0.5997942328707332], 1e-7),
+        ([0.2345395698069458, 0.0, -0.5997942328707332], 1e-7),
+        (
+            [0.525071378024393, -0.7972923122503419, -0.5794556371387439],
+            1.5707963267948963,
+        ),
+    ];
+    let caps: Vec<Cap> = rows
+        .iter()
+        .map(|&(c, r)| Cap::from_vector(c, r, RAD).expect("valid cap"))
+        .collect();
+    let unit: Vec<([f64; 3], f64)> = rows
+        .iter()
+        .map(|&(c, r)| {
+            let n = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            (c.map(|x| x / n), r.cos())
+        })
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let samples = 100_000;
+    let mut owned = [0usize; 3];
+    for _ in 0..samples {
+        let u = random_unit(&mut rng);
+        let proximity = |(c, t): &([f64; 3], f64)| (u[0] * c[0] + u[1] * c[1] + u[2] * c[2]) / t;
+        let owner = (0..3)
+            .max_by(|&a, &b| proximity(&unit[a]).total_cmp(&proximity(&unit[b])))
+            .expect("three caps");
+        owned[owner] += 1;
+    }
+    for method in [Method::Clip, Method::Hull] {
+        let d = build(&caps, method);
+        let areas: Vec<f64> = (0..3)
+            .map(|i| d.cell(i).map_or(0.0, |cell| cell.area))
+            .collect();
+        let total: f64 = areas.iter().sum();
+        assert!((total - 4.0 * PI).abs() < 1e-12, "{method:?}: {areas:?}");
+        assert!(areas.iter().all(|&a| a >= 0.0), "{method:?}: {areas:?}");
+        // The two tiny caps are one ulp apart, so the line between their cells depends on the
+        // rounding of their normalised centres, which the sampling does not reproduce: only
+        // the near-hemisphere's cell and the two together are compared.
+        let sampled = |count: usize| 4.0 * PI * count as f64 / samples as f64;
+        let pairs = [
+            (areas[2], sampled(owned[2])),
+            (areas[0] + areas[1], sampled(owned[0] + owned[1])),
+        ];
+        for (area, sampled) in pairs {
+            assert!(
+                (area - sampled).abs() < 0.1,
+                "{method:?}: area {area}, sampled {sampled}"
+            );
+        }
+    }
+}

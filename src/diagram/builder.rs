@@ -168,8 +168,11 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
         let (row_p, row_i, row_q) = (diagram.plane(p), diagram.plane(i), diagram.plane(q));
         let before = bisector_normal(row_i, row_p);
         let after = bisector_normal(row_q, row_i);
+        // The exterior angle of a convex polygon lies in (0, pi), so the sine is the length of
+        // the cross product: no rounded sign is read, which matters when the turn is close to
+        // pi (a far dual point beside two close ones) and the cross product is tiny.
         let turn = cross(before, after);
-        let sine = dot(turn, turn).sqrt().copysign(dot(turn, normal));
+        let sine = dot(turn, turn).sqrt();
         diagram.cell_area[i as usize] = 2.0 * sine.atan2(dot(before, after));
         // Around cell i the edge to q runs from vertex 1 to vertex 0.
         diagram.edges.push(if i < q {
@@ -524,11 +527,15 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
         }
         return 2.0 * im.atan2(re);
     }
+    // The cell is convex, so every turn lies in [0, pi) and its sine is the length of the cross
+    // product of the two normals (both are orthogonal to the vertex): no rounded sign is read,
+    // which matters at a sliver's sharp corner, where the normals are nearly opposite.
     let mut turning = 0.0;
     let mut before = edge_normal(m - 1);
     for k in 0..m {
         let after = edge_normal(k);
-        turning += dot(cross(before, after), at(k)).atan2(dot(before, after));
+        let turn = cross(before, after);
+        turning += dot(turn, turn).sqrt().atan2(dot(before, after));
         before = after;
     }
     2.0 * PI - turning
