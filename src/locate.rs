@@ -15,6 +15,17 @@
 //! edges, so a search over tied neighbours finds them all. Duplicates never own a cell and are
 //! never returned.
 //!
+//! The tie is decided without that search in the two common cases, so that a query at a
+//! vertex of `k` cells costs `O(1)` rather than `O(k)`. A tied neighbour `j` of the maximal
+//! cell `b` is a vertex of the extreme face `F`, and `b`'s tied neighbours are the neighbours
+//! of `P_b*` along `F`'s boundary (the Delaunay graph has no diagonals of a face). One tied
+//! neighbour: `F` is the edge `{b, j}`. Two, `j1` and `j2`, consecutive around cell `b`: `F`
+//! is 2-dimensional and lies in the plane through `P_b*, P_j1*, P_j2*`, which is also the
+//! plane of the Voronoi vertex between the edges to `j1` and `j2`; a supporting plane meets
+//! the hull in one face (or, for a flat hull, both sides of the plane meet the same polygon),
+//! so the tied cells are exactly the cells of that vertex, whose smallest generator is stored.
+//! Anything else (never for a diagram from the builder) falls back to the search.
+//!
 //! A query is the exact direction of the given vector: it is only scaled by a power of two
 //! (`cap::scale_to_unit_range`), never normalised. A zero or non-finite query has no
 //! direction: `locate` then returns the first non-empty cell and `in_union` returns `false`.
@@ -59,6 +70,41 @@ pub struct Locator {
     /// The exact directions of the point caps, by the bits of their normalised direction
     /// (equal directions normalise to equal bits; a hit is confirmed exactly).
     points: FxHashMap<[u64; 3], Vec<[f64; 3]>>,
+    /// For a neighbour entry (indexed like `entries`), the Voronoi vertex at the start of the
+    /// edge to that neighbour, between it and the previous neighbour around the cell
+    /// (`NO_VERTEX` for a cell without vertices and in the head entries). Read only at ties.
+    corners: Vec<u32>,
+    /// For each Voronoi vertex, the smallest generator among its cells, and one of its cells
+    /// that is not a point cap (`NO_VERTEX` when all are points).
+    vertex_owner: Vec<[u32; 2]>,
+}
+
+/// Queries per parallel batch of [`Locator::locate_many`].
+const BATCH: usize = 1 << 14;
+
+/// No vertex (in `corners`) or no cell (in `vertex_owner`).
+const NO_VERTEX: u32 = u32::MAX;
+
+/// How the cells tied with the maximal cell `best` at a query are found: the neighbours of
+/// `best` that tie with it, as positions in its neighbour list (see the module
+/// documentation).
+#[derive(Clone, Copy, Debug)]
+enum Tie {
+    /// No neighbour ties: `best` alone has maximal proximity.
+    None,
+    /// One neighbour, at this entry index, ties: the two cells of an edge.
+    Edge(u32),
+    /// Two neighbours tie, at these positions: a Voronoi vertex, or something else.
+    Two(u32, u32),
+    /// Three or more tie: search.
+    More,
+}
+
+/// The maximal cell of a walk and the tie at it.
+#[derive(Clone, Copy, Debug)]
+struct Peak {
+    block: u32,
+    tie: Tie,
 }
 
 /// A dual point `P* = c / t` rounded to f32 with a link: in a block's head the degree, in its
@@ -141,7 +187,15 @@ impl Locator {
             [0, 1, 2].map(|k| (r[k] / r[3]) as f32)
         };
         let mut entries = Vec::with_capacity(total);
+        let mut corners = Vec::with_capacity(total);
         for (&i, list) in generator.iter().zip(&neighbors) {
+            let cell = diagram.cell(i).expect("bug: a listed cell is empty");
+            corners.extend([NO_VERTEX; 2]);
+            if cell.vertices.len() == list.len() {
+                corners.extend_from_slice(cell.vertices);
+            } else {
+                corners.extend(list.iter().map(|_| NO_VERTEX));
+            }
             entries.push(Entry {
                 point: point(i),
                 link: list.len() as u32,
@@ -155,9 +209,22 @@ impl Locator {
                 link: block[j as usize],
             }));
         }
+        let mut vertex_owner = vec![[NO_VERTEX; 2]; diagram.vertices().len()];
+        for (i, cell) in diagram.cells() {
+            let point = diagram.planes().is_point(i);
+            for &v in cell.vertices {
+                let slot = &mut vertex_owner[v as usize];
+                slot[0] = slot[0].min(i);
+                if !point && slot[1] == NO_VERTEX {
+                    slot[1] = i;
+                }
+            }
+        }
         let mut locator = Locator {
             rows: diagram.planes().rows().to_vec(),
             entries,
+            corners,
+            vertex_owner,
             side,
             bucket_owner: Vec::new(),
             first_cell: (0..n as u32)
@@ -224,44 +291,115 @@ impl Locator {
     }
 
     /// Greedy walk from block `start` to a cell with maximal proximity at unit direction
-    /// `u`; also reports whether a neighbour of that cell ties with it.
+    /// `u`, with the neighbours of that cell that tie with it.
     #[inline]
-    fn walk_to_maximum(&self, u: &[f64; 3], start: u32) -> (u32, bool) {
+    fn walk_to_maximum(&self, u: &[f64; 3], start: u32) -> Peak {
         let mut current = start;
         'climb: loop {
             let here = dot_and_size(u, &self.entries[current as usize].point);
-            let mut tie = false;
-            for j in self.neighbors_of(current) {
-                match self.compare(u, here, current, j) {
+            let mut tie = Tie::None;
+            let first = current + 2;
+            for (j, e) in (first..).zip(self.neighbors_of(current)) {
+                match self.compare(u, here, current, e) {
                     Sign::Positive => {
-                        current = j.link;
+                        current = e.link;
                         continue 'climb;
                     }
-                    Sign::Zero => tie = true,
+                    Sign::Zero => {
+                        tie = match tie {
+                            Tie::None => Tie::Edge(j),
+                            Tie::Edge(a) => Tie::Two(a - first, j - first),
+                            _ => Tie::More,
+                        }
+                    }
                     Sign::Negative => {}
                 }
             }
-            return (current, tie);
+            return Peak {
+                block: current,
+                tie,
+            };
         }
     }
 
     #[inline]
     fn walk(&self, u: &[f64; 3], start: u32) -> u32 {
-        self.walk_to_maximum(u, start).0
+        self.walk_to_maximum(u, start).block
     }
 
-    /// The answer at a cell `best` with maximal proximity at `u`: its generator, or with a
-    /// tied neighbour the smallest generator among the tied cells.
+    /// The Voronoi vertex whose cells are exactly the cells tied at `peak`, when the tie is
+    /// the one of two consecutive neighbours (see the module documentation).
     #[inline]
-    fn answer(&self, u: &[f64; 3], (best, tie): (u32, bool)) -> u32 {
-        if !tie {
-            return self.generator_of(best);
+    fn tied_vertex(&self, peak: &Peak) -> Option<u32> {
+        let Tie::Two(a, b) = peak.tie else {
+            return None;
+        };
+        let degree = self.entries[peak.block as usize].link;
+        // Edge `k` starts at corner `k`, between neighbours `k - 1` and `k` (`a < b`).
+        let at = if b == a + 1 {
+            b
+        } else if a == 0 && b + 1 == degree {
+            0
+        } else {
+            return None;
+        };
+        let v = self.corners[(peak.block + 2 + at) as usize];
+        (v != NO_VERTEX).then_some(v)
+    }
+
+    /// The answer at a walk's peak (maximal proximity at `u`): its generator, or with tied
+    /// neighbours the smallest generator among the tied cells.
+    #[inline]
+    fn answer(&self, u: &[f64; 3], peak: Peak) -> u32 {
+        let here = self.generator_of(peak.block);
+        match peak.tie {
+            Tie::None => here,
+            Tie::Edge(j) => here.min(self.generator_of(self.entries[j as usize].link)),
+            _ => match self.tied_vertex(&peak) {
+                Some(v) => self.vertex_owner[v as usize][0],
+                None => self.search_owner(u, peak.block),
+            },
         }
+    }
+
+    /// The smallest generator among the cells tied with `best`, by search.
+    #[cold]
+    fn search_owner(&self, u: &[f64; 3], best: u32) -> u32 {
         self.tied_blocks(u, best)
             .into_iter()
             .map(|k| self.generator_of(k))
             .min()
             .expect("bug: empty tie set")
+    }
+
+    /// Whether the query `u` (not a point cap's direction) at `peak` lies in the union: in
+    /// the cap of any tied cell that is not a point, if there is one. All tied cells have the
+    /// same proximity `L`, and `u` is in a non-point cap iff `L >= |u|`, so one such cell
+    /// decides (see the module documentation for why only points may own `u` otherwise).
+    #[inline]
+    fn peak_in_union(&self, u: &[f64; 3], peak: Peak) -> bool {
+        let inside = |g: u32| direction_in_cap(u, &self.rows[g as usize]) != Sign::Negative;
+        let here = self.generator_of(peak.block);
+        if self.rows[here as usize][3] < 1.0 {
+            return inside(here);
+        }
+        match peak.tie {
+            Tie::None => false,
+            Tie::Edge(j) => {
+                let other = self.generator_of(self.entries[j as usize].link);
+                self.rows[other as usize][3] < 1.0 && inside(other)
+            }
+            _ => match self.tied_vertex(&peak) {
+                Some(v) => {
+                    let solid = self.vertex_owner[v as usize][1];
+                    solid != NO_VERTEX && inside(solid)
+                }
+                None => self.tied_blocks(u, peak.block).into_iter().any(|k| {
+                    let g = self.generator_of(k);
+                    self.rows[g as usize][3] < 1.0 && inside(g)
+                }),
+            },
+        }
     }
 
     /// The blocks of all cells tied with `best` (which has maximal proximity at `u`), `best`
@@ -289,11 +427,11 @@ impl Locator {
     /// The generators of all non-empty cells with maximal proximity at direction `u` taken as
     /// it is (entries of magnitude below 1, not all zero), in no particular order.
     pub(crate) fn tied_generators(&self, u: &[f64; 3]) -> Vec<u32> {
-        let (best, tie) = self.walk_to_maximum(u, self.start_for(u));
-        if !tie {
-            return vec![self.generator_of(best)];
+        let peak = self.walk_to_maximum(u, self.start_for(u));
+        if let Tie::None = peak.tie {
+            return vec![self.generator_of(peak.block)];
         }
-        let blocks = self.tied_blocks(u, best);
+        let blocks = self.tied_blocks(u, peak.block);
         blocks.into_iter().map(|k| self.generator_of(k)).collect()
     }
 
@@ -326,17 +464,37 @@ impl Locator {
     /// [`Locator::locate`] for every point, in order; batches of points run in parallel
     /// (see `parallel`).
     pub fn locate_many(&self, points: &[[f64; 3]]) -> Vec<u32> {
-        crate::parallel::map_chunks(points.len(), 1 << 14, |range, out| {
-            self.locate_batch(&points[range], out)
+        crate::parallel::map_chunks(points.len(), BATCH, |range, out| {
+            self.batch(&points[range], out, self.first_cell, |q, peak| {
+                self.answer(q, peak)
+            })
         })
     }
 
-    /// [`Locator::locate`] for every point of `points`, appended to `out` in order.
+    /// [`Locator::locate_in_union`] for every point, in order, in parallel batches as
+    /// [`Locator::locate_many`].
+    pub fn locate_in_union_many(&self, points: &[[f64; 3]]) -> Vec<(u32, bool)> {
+        crate::parallel::map_chunks(points.len(), BATCH, |range, out| {
+            self.batch(&points[range], out, (self.first_cell, false), |q, peak| {
+                self.owner_and_membership(q, peak)
+            })
+        })
+    }
+
+    /// `answer(q, peak)` for every point of `points` with a direction `q` (`none` for the
+    /// others), appended to `out` in order.
     ///
     /// Points are processed in chunks: every query's bucket is computed first, then while
     /// query `q` walks, the bucket of `q + 2 AHEAD` and the first block of `q + AHEAD` are
     /// prefetched, so the memory latencies of several queries overlap.
-    fn locate_batch(&self, points: &[[f64; 3]], out: &mut Vec<u32>) {
+    #[inline]
+    fn batch<T: Copy>(
+        &self,
+        points: &[[f64; 3]],
+        out: &mut Vec<T>,
+        none: T,
+        answer: impl Fn(&[f64; 3], Peak) -> T,
+    ) {
         const CHUNK: usize = 256;
         const AHEAD: usize = 8;
         let mut queries: Vec<Option<([f64; 3], u32)>> = Vec::with_capacity(CHUNK);
@@ -362,9 +520,9 @@ impl Locator {
                 out.push(match queries[q] {
                     Some((u, slot)) => {
                         let start = self.bucket_owner[slot as usize];
-                        self.answer(&u, self.walk_to_maximum(&u, start))
+                        answer(&u, self.walk_to_maximum(&u, start))
                     }
-                    None => self.first_cell,
+                    None => none,
                 });
             }
         }
@@ -375,21 +533,24 @@ impl Locator {
     /// a point, or, when a point owns `u`, in the cap of a tied non-point cell. `u` is an
     /// `[f64; 3]` or a nalgebra `Vector3<f64>`.
     pub fn in_union(&self, u: impl Into<[f64; 3]>) -> bool {
-        let Some(q) = query_point(u.into()) else {
-            return false;
-        };
-        if self.is_point_direction(&q) {
-            return true;
+        self.locate_in_union(u).1
+    }
+
+    /// [`Locator::locate`] and [`Locator::in_union`] together, from one walk: the owner of
+    /// direction `u` and whether `u` lies in the union of the caps.
+    #[inline]
+    pub fn locate_in_union(&self, u: impl Into<[f64; 3]>) -> (u32, bool) {
+        match query_point(u.into()) {
+            Some(q) => self.owner_and_membership(&q, self.walk_to_maximum(&q, self.start_for(&q))),
+            None => (self.first_cell, false),
         }
-        let (best, tie) = self.walk_to_maximum(&q, self.start_for(&q));
-        let owner = &self.rows[self.generator_of(best) as usize];
-        if owner[3] < 1.0 {
-            return direction_in_cap(&q, owner) != Sign::Negative;
-        }
-        tie && self.tied_blocks(&q, best).into_iter().any(|k| {
-            let row = &self.rows[self.generator_of(k) as usize];
-            row[3] < 1.0 && direction_in_cap(&q, row) != Sign::Negative
-        })
+    }
+
+    /// The owner and the membership of query `u` at its walk's peak.
+    #[inline]
+    fn owner_and_membership(&self, u: &[f64; 3], peak: Peak) -> (u32, bool) {
+        let inside = self.is_point_direction(u) || self.peak_in_union(u, peak);
+        (self.answer(u, peak), inside)
     }
 
     /// Whether `u` is exactly the direction of a point cap.
@@ -516,6 +677,60 @@ mod tests {
                 assert_eq!(tied, (0..k as u32).collect::<Vec<_>>());
                 assert_eq!(locator.locate(pole), 0);
                 assert!(!locator.in_union(pole));
+            }
+        }
+    }
+
+    /// A query at a vertex of `k` cells does a bounded number of exact comparisons, not one
+    /// per tied cell: 9,999 equator caps (a flat diagram, every cell tied at the poles) and
+    /// the same with a cap at the south pole (the north pole a facet of degree 9,999), with
+    /// answers against brute force.
+    #[test]
+    fn ties_at_high_degree_vertices_cost_no_search() {
+        use crate::predicates::exact_counts;
+        let k = 9_999;
+        let mut caps: Vec<Cap> = (0..k)
+            .map(|i| {
+                let lon = 360.0 * ((i * 3_889) % k) as f64 / k as f64;
+                Cap::from_lon_lat(lon, 0.0, 0.1, RadiusUnit::Degrees).unwrap()
+            })
+            .collect();
+        for south in [false, true] {
+            if south {
+                caps.push(Cap::from_lon_lat(0.0, -90.0, 30.0, RadiusUnit::Degrees).unwrap());
+            }
+            let d = diagram(&caps, Method::Hull).unwrap();
+            let locator = Locator::new(&d);
+            let poles: Vec<[f64; 3]> = (0..400)
+                .map(|q| [0.0, 0.0, if q % 2 == 0 || south { 1.0 } else { -2.0 }])
+                .collect();
+            let before = exact_counts();
+            let answers = locator.locate_in_union_many(&poles);
+            let exact = exact_counts().since(&before);
+            assert!(
+                exact.total() <= 8 * poles.len() as u64,
+                "{exact:?} exact runs for {} queries",
+                poles.len()
+            );
+            let brute = |u: &[f64; 3]| {
+                let rows: Vec<Row> = caps.iter().map(|c| c.plane()).collect();
+                let mut best = 0;
+                for i in 1..rows.len() {
+                    if compare_proximity(u, &rows[i], &rows[best]) == Sign::Positive {
+                        best = i;
+                    }
+                }
+                (0..rows.len() as u32)
+                    .find(|&i| {
+                        d.cell(i).is_some()
+                            && compare_proximity(u, &rows[i as usize], &rows[best]) == Sign::Zero
+                    })
+                    .unwrap()
+            };
+            let expected = [[0.0, 0.0, 1.0], [0.0, 0.0, -2.0]].map(|u| brute(&u));
+            for (u, &(cell, inside)) in poles.iter().zip(&answers) {
+                assert_eq!(cell, expected[usize::from(u[2] < 0.0)], "{u:?}");
+                assert!(!inside);
             }
         }
     }

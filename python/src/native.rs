@@ -212,16 +212,11 @@ impl NativeDiagram {
             .detach(|| {
                 let directions = input::directions(q, center)?;
                 let locator = self.locator();
-                let cells: Vec<i64> = locator
-                    .locate_many(&directions)
+                let (cells, inside): (Vec<i64>, Vec<bool>) = locator
+                    .locate_in_union_many(&directions)
                     .into_iter()
-                    .map(i64::from)
-                    .collect();
-                let inside: Vec<bool> = directions
-                    .par_iter()
-                    .with_min_len(1 << 12)
-                    .map(|&u| locator.in_union(u))
-                    .collect();
+                    .map(|(cell, inside)| (i64::from(cell), inside))
+                    .unzip();
                 Ok::<_, String>((cells, inside))
             })
             .map_err(PyValueError::new_err)?;

@@ -2,7 +2,6 @@
 
 use super::progress::{self, Progress};
 use super::{read_points, write_output, Failure, InputArgs, QueryArgs, QueryFormat};
-use rayon::prelude::*;
 use spherical_laguerre::io::{self, CapTable};
 use spherical_laguerre::locate::Locator;
 use spherical_laguerre::{components as comp, diagram, union as uni, Diagram};
@@ -39,8 +38,10 @@ pub(crate) fn locate(
     let mut cells = Vec::with_capacity(n);
     let mut inside = Vec::with_capacity(n);
     for part in queries.points.chunks(chunk) {
-        cells.extend(locator.locate_many(part));
-        inside.par_extend(part.par_iter().map(|&u| locator.in_union(u)));
+        for (cell, is_inside) in locator.locate_in_union_many(part) {
+            cells.push(cell);
+            inside.push(is_inside);
+        }
         bar.advance(part.len() as u64);
     }
     drop(bar);

@@ -89,16 +89,82 @@ fn check_locate(rows: &[Row], seed: u64) {
     let d = diagram(rows);
     let locator = Locator::new(&d);
     let points = query_points(&d, seed, 3000);
-    let located = locator.locate_many(&points);
-    for (p, &cell) in points.iter().zip(&located) {
+    check_points(rows, &d, &locator, &points);
+}
+
+/// `locate`, `in_union` and the combined calls at `points` against brute force.
+fn check_points(rows: &[Row], d: &Diagram, locator: &Locator, points: &[[f64; 3]]) {
+    check_points_with(d, locator, points, |q| brute_in_union(rows, q));
+}
+
+/// As [`check_points`], with the membership oracle `inside`.
+fn check_points_with(
+    d: &Diagram,
+    locator: &Locator,
+    points: &[[f64; 3]],
+    inside: impl Fn(&[f64; 3]) -> bool,
+) {
+    let located = locator.locate_many(points);
+    let both = locator.locate_in_union_many(points);
+    for ((p, &cell), &pair) in points.iter().zip(&located).zip(&both) {
         // The query is the exact direction of the given vector (not normalised again).
         let q = *p;
-        assert_eq!(cell, brute_owner(&d, &q), "locate({p:?})");
-        assert_eq!(
-            locator.in_union(*p),
-            brute_in_union(rows, &q),
-            "in_union({p:?})"
-        );
+        assert_eq!(cell, brute_owner(d, &q), "locate({p:?})");
+        let inside = inside(&q);
+        assert_eq!(locator.in_union(*p), inside, "in_union({p:?})");
+        assert_eq!(pair, (cell, inside), "locate_in_union_many({p:?})");
+        assert_eq!(locator.locate_in_union(*p), pair, "locate_in_union({p:?})");
+    }
+}
+
+/// Caps on small integer vectors, whose symmetric arrangements put many queries exactly on
+/// edges and at vertices of degree 3 to 8, with integer queries: every tie rule of the
+/// locator (an edge, a vertex, a flat diagram, point caps among the tied cells) against
+/// brute force.
+#[test]
+fn locate_exact_ties_on_integer_lattices() {
+    use crate::cap::{Cap, RadiusUnit};
+    use crate::predicates::same_direction;
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let lattice: Vec<[f64; 3]> = (0..125)
+        .map(|k| [k % 5, k / 5 % 5, k / 25].map(|c| c as f64 - 2.0))
+        .filter(|v| *v != [0.0; 3])
+        .collect();
+    let queries: Vec<[f64; 3]> = (0..343)
+        .map(|k| [k % 7, k / 7 % 7, k / 49].map(|c| c as f64 - 3.0))
+        .filter(|v| *v != [0.0; 3])
+        .collect();
+    let radii = [0.0, 0.3, 0.5, 0.9];
+    for trial in 0..12 {
+        // Equal radii on all lattice directions, on the equator only (a flat diagram), or a
+        // random subset with radii from a short list, point caps included.
+        let mut caps = Vec::new();
+        for v in &lattice {
+            let keep = match trial {
+                0 => true,
+                1 => v[2] == 0.0,
+                _ => rng.gen_bool(0.4),
+            };
+            if keep {
+                let r = if trial < 2 {
+                    0.4
+                } else {
+                    radii[rng.gen_range(0..4)]
+                };
+                caps.push(Cap::from_vector(*v, r, RadiusUnit::Radians).expect("valid cap"));
+            }
+        }
+        let d = diagram_of_planes(Planes::new(&caps), Method::Hull);
+        let locator = Locator::new(&d);
+        check_points_with(&d, &locator, &queries, |q| {
+            caps.iter().any(|c| {
+                if c.is_point() {
+                    same_direction(&c.direction(), q)
+                } else {
+                    direction_in_cap(q, &c.plane()) != Sign::Negative
+                }
+            })
+        });
     }
 }
 
