@@ -1,10 +1,14 @@
 //! Point-location throughput (group `locate`): `n` equal caps (radius 0.05 rad, uniform
-//! centres) and uniform random query directions; one core. Target: >= 2e6 queries/s at
-//! n = 1e6.
+//! centres) and uniform random query directions, on one thread (`.../1t`) and on all
+//! (`.../all`). `owner`: the owners only; `owner+union/two-walks`: the owners, then the
+//! membership by a second walk per query (how `slvd locate` answered before the combined
+//! call); `owner+union`: both from one walk (`locate_in_union_many`). Target: >= 5e6
+//! queries/s per core at n = 1e6.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use spherical_laguerre::{diagram, Cap, Method, RadiusUnit};
 
 fn directions(seed: u64, count: usize) -> Vec<[f64; 3]> {
@@ -41,9 +45,30 @@ fn locate(c: &mut Criterion) {
             .locator();
         let queries = directions(2, 200_000);
         group.throughput(Throughput::Elements(queries.len() as u64));
-        group.bench_with_input(BenchmarkId::new("equal", n), &queries, |b, q| {
-            b.iter(|| locator.locate_many(q))
-        });
+        let threads = rayon::current_num_threads();
+        for (name, pool) in [("1t", 1), ("all", threads)] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(pool)
+                .build()
+                .expect("a thread pool");
+            let id = |what: &str| BenchmarkId::new(format!("equal/{what}/{name}"), n);
+            group.bench_with_input(id("owner"), &queries, |b, q| {
+                b.iter(|| pool.install(|| locator.locate_many(q)))
+            });
+            group.bench_with_input(id("owner+union/two-walks"), &queries, |b, q| {
+                b.iter(|| {
+                    pool.install(|| {
+                        let cells = locator.locate_many(q);
+                        let inside: Vec<bool> =
+                            q.par_iter().map(|&u| locator.in_union(u)).collect();
+                        (cells, inside)
+                    })
+                })
+            });
+            group.bench_with_input(id("owner+union"), &queries, |b, q| {
+                b.iter(|| pool.install(|| locator.locate_in_union_many(q)))
+            });
+        }
     }
     group.finish();
 }
