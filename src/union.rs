@@ -303,7 +303,16 @@ fn fan_along(o: &V3, p: &V3, q: &V3, n: Option<V3>) -> f64 {
 
 /// The crossings of circle `i` with the boundary of its non-empty cell, in boundary order,
 /// with coincidences at vertices resolved (see the module documentation).
-fn events(diagram: &Diagram, i: u32, neighbors: &[u32], corners: &[V3]) -> Vec<Event> {
+///
+/// `has_vertices` tells a cell with vertices from a hemisphere; `lune_corners` are the two
+/// corners of a lune (two edges) and are read only there.
+fn events(
+    diagram: &Diagram,
+    i: u32,
+    neighbors: &[u32],
+    has_vertices: bool,
+    lune_corners: &[V3],
+) -> Vec<Event> {
     let row = diagram.plane(i);
     let m = neighbors.len();
     let mut list = Vec::new();
@@ -315,7 +324,7 @@ fn events(diagram: &Diagram, i: u32, neighbors: &[u32], corners: &[V3]) -> Vec<E
         for branch in [Branch::Minus, Branch::Plus] {
             let point = crossing_point(row, other, branch);
             let mut position = if branch == Branch::Minus { 1 } else { 2 };
-            if !corners.is_empty() {
+            if has_vertices {
                 let before = diagram.plane(neighbors[(k + m - 1) % m]);
                 let after = diagram.plane(neighbors[(k + 1) % m]);
                 let side_before = crossing_side(row, other, branch, before);
@@ -329,7 +338,7 @@ fn events(diagram: &Diagram, i: u32, neighbors: &[u32], corners: &[V3]) -> Vec<E
                 }
                 if m == 2 && side_before == Sign::Zero {
                     // A lune: the crossing is one of its two antipodal vertices.
-                    let (start, end) = (corners[k], corners[(k + 1) % m]);
+                    let (start, end) = (lune_corners[k], lune_corners[(k + 1) % m]);
                     position = if point.dot(&start) > point.dot(&end) {
                         0
                     } else {
@@ -420,12 +429,18 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             end: Vec::new(),
         }],
     };
-    let (neighbors, corners) = canonical_cycle(diagram, i, cell.vertices);
+    let (neighbors, start) = canonical_cycle(diagram, i);
     let neighbors = &neighbors[..];
     if neighbors.is_empty() {
         return full;
     }
-    let list = events(diagram, i, neighbors, &corners);
+    // The corners cost a plane normal each: computed only for cells the circle crosses (and
+    // for lunes, whose events read them).
+    let has_vertices = !cell.vertices.is_empty();
+    let lune = has_vertices && neighbors.len() == 2;
+    let corners_of = || canonical_corners(diagram, i, cell.vertices, neighbors, start);
+    let lune_corners = if lune { corners_of() } else { Vec::new() };
+    let list = events(diagram, i, neighbors, has_vertices, &lune_corners);
     if list.is_empty() {
         let centre_row = [row[0], row[1], row[2]];
         let centre_in_cell = || {
@@ -435,7 +450,7 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
         };
         let m = neighbors.len();
         let mut vertex_side = Sign::Zero;
-        for k in 0..corners.len() {
+        for k in 0..cell.vertices.len() {
             let before = diagram.plane(neighbors[(k + m - 1) % m]);
             let side = vertex_in_cap(&row, before, diagram.plane(neighbors[k]));
             if side != Sign::Zero {
@@ -443,7 +458,7 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
                 break;
             }
         }
-        return if !corners.is_empty() && vertex_side != Sign::Negative {
+        return if has_vertices && vertex_side != Sign::Negative {
             // The whole cell: the diagram's cell area (a fan from the cap's centre is not
             // safe here: for a cap of nearly 90 degrees the centre can lie on the cell's edge).
             let area = cell.area;
@@ -457,37 +472,49 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
             none
         };
     }
+    let corners = if lune { lune_corners } else { corners_of() };
     boundary_piece(diagram, i, &row, neighbors, &corners, list)
 }
 
-/// The neighbours and corners of non-empty cell `i` in a form that depends on the cell alone,
-/// not on the method that built the diagram: the cycle starts at the smallest neighbour (a
+/// The neighbours of non-empty cell `i` (with the rotation `start` applied to the diagram's
+/// order) and, by [`canonical_corners`], its corners, in a form that depends on the cell
+/// alone, not on the method that built the diagram: the cycle starts at the smallest neighbour (a
 /// cell meets each neighbour along one edge, so it is unique), and the corner between the
 /// edges with `before` and `after` is the normal of the plane through the dual points of
 /// `i, before, after` taken in increasing index order ([`plane_normal`]), turned towards the
 /// diagram's vertex. (The diagram's own vertex may come from another triple of a vertex of
 /// higher degree, or the same triple in another order, depending on the method.)
-fn canonical_cycle(diagram: &Diagram, i: u32, vertices: &[u32]) -> (Vec<u32>, Vec<V3>) {
+fn canonical_cycle(diagram: &Diagram, i: u32) -> (Vec<u32>, usize) {
     let mut neighbors = diagram.neighbors(i).to_vec();
     let m = neighbors.len();
     // A lune (two edges) keeps the diagram's order: its events at the two antipodal vertices
     // are resolved relative to the first vertex.
-    let Some(start) = (0..m)
+    let start = (0..m)
         .min_by_key(|&k| neighbors[k])
-        .map(|k| if m == 2 { 0 } else { k })
-    else {
-        return (neighbors, Vec::new());
-    };
+        .map_or(0, |k| if m == 2 { 0 } else { k });
     neighbors.rotate_left(start);
+    (neighbors, start)
+}
+
+/// The corners of the cycle [`canonical_cycle`] returned (`neighbors` rotated by `start`), as
+/// its documentation describes; empty for a cell without vertices.
+fn canonical_corners(
+    diagram: &Diagram,
+    i: u32,
+    vertices: &[u32],
+    neighbors: &[u32],
+    start: usize,
+) -> Vec<V3> {
+    let m = neighbors.len();
     if vertices.is_empty() {
-        return (neighbors, Vec::new());
+        return Vec::new();
     }
     debug_assert_eq!(
         vertices.len(),
         m,
         "bug: a cell with unequal vertex and neighbour counts"
     );
-    let corners = (0..m)
+    (0..m)
         .map(|k| {
             let vertex = v3(diagram.vertices()[vertices[(k + start) % m] as usize]);
             let mut triple = [i, neighbors[(k + m - 1) % m], neighbors[k]];
@@ -500,8 +527,7 @@ fn canonical_cycle(diagram: &Diagram, i: u32, vertices: &[u32]) -> (Vec<u32>, Ve
                 None => vertex,
             }
         })
-        .collect();
-    (neighbors, corners)
+        .collect()
 }
 
 /// The piece when circle `i` crosses the cell boundary: walk it, add up the fan from the
