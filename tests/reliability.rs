@@ -449,3 +449,72 @@ fn lune_next_to_a_hemisphere_has_its_area() {
         }
     }
 }
+
+/// Cell areas of a lune diagram whose bisector normals are tiny (found by the property tests):
+/// a point at the north pole and two near-hemispheres centred 1e-154 rad apart at the south
+/// pole. The point owns the northern hemisphere (its bisector with either near-hemisphere is
+/// the equator) and the near-hemispheres, of equal radius, split the southern one along a
+/// meridian: areas pi, 2 pi and pi. The squared sine of a lune's angle underflowed, and both
+/// near-hemispheres got the area 0.
+#[test]
+fn lunes_with_tiny_bisector_normals_have_their_areas() {
+    let rows = [
+        ([0.0, 0.0, -5e-324], 1.5707963267948963),
+        ([0.0, 0.0, 5e-324], 0.0),
+        (
+            [0.0, 1.7561635020677028e-41, -1.880586141814403e113],
+            1.5707963267948963,
+        ),
+    ];
+    let caps: Vec<Cap> = rows
+        .iter()
+        .map(|&(c, r)| Cap::from_vector(c, r, RAD).expect("valid cap"))
+        .collect();
+    for method in [Method::Clip, Method::Hull] {
+        let d = build(&caps, method);
+        let areas: Vec<f64> = (0..3)
+            .map(|i| d.cell(i).map_or(0.0, |cell| cell.area))
+            .collect();
+        for (area, expected) in areas.iter().zip([PI, 2.0 * PI, PI]) {
+            assert!((area - expected).abs() < 1e-12, "{method:?}: {areas:?}");
+        }
+    }
+}
+
+/// The area of a near-hemisphere whose three vertices lie next to one great circle (found by
+/// the property tests): points at +x and at +z, a second point 3e-92 rad from +x, and a cap of
+/// radius next to 90 degrees centred at +x. The near-hemisphere owns about the half `x > 0`
+/// (area 2 pi), the point at +z owns the part of `x < 0` above the plane `z = x` (a lune of
+/// angle 3 pi / 4, area 3 pi / 2), and the two points near +x share the rest (pi / 2). The
+/// triangle fan gave the near-hemisphere the area 0.
+#[test]
+fn near_hemisphere_with_vertices_on_a_great_circle_has_its_area() {
+    let rows = [
+        ([4.3434633212424724e225, 0.0, -0.0], 0.0),
+        ([0.0, 2.6650987471110637e-162, 1.7328546627312757e-144], 0.0),
+        (
+            [1.0559690125738139e-159, -6.327942601541751e-254, -0.0],
+            1.5707963267948963,
+        ),
+        (
+            [
+                5.734316142926578e155,
+                -1.7593933690745082e64,
+                1.526030490405739e46,
+            ],
+            0.0,
+        ),
+    ];
+    let caps: Vec<Cap> = rows
+        .iter()
+        .map(|&(c, r)| Cap::from_vector(c, r, RAD).expect("valid cap"))
+        .collect();
+    for method in [Method::Clip, Method::Hull] {
+        let d = build(&caps, method);
+        let area = |i: u32| d.cell(i).map_or(0.0, |cell| cell.area);
+        let parts = [area(2), area(1), area(0) + area(3)];
+        for (got, expected) in parts.iter().zip([2.0 * PI, 1.5 * PI, 0.5 * PI]) {
+            assert!((got - expected).abs() < 1e-12, "{method:?}: {parts:?}");
+        }
+    }
+}

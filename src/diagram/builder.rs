@@ -6,6 +6,7 @@
 //! combinatorial is already decided there, the builder only orders, numbers and measures.
 
 use super::{bisector_normal, Diagram, Edge, Method};
+use crate::cap::scale_to_unit_range;
 use crate::planes::Planes;
 use crate::predicates::{dual_point, plane_normal, plane_normal_of_points, DualPoint};
 use crate::prefetch::prefetch;
@@ -168,12 +169,7 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
         let (row_p, row_i, row_q) = (diagram.plane(p), diagram.plane(i), diagram.plane(q));
         let before = bisector_normal(row_i, row_p);
         let after = bisector_normal(row_q, row_i);
-        // The exterior angle of a convex polygon lies in (0, pi), so the sine is the length of
-        // the cross product: no rounded sign is read, which matters when the turn is close to
-        // pi (a far dual point beside two close ones) and the cross product is tiny.
-        let turn = cross(before, after);
-        let sine = dot(turn, turn).sqrt();
-        diagram.cell_area[i as usize] = 2.0 * sine.atan2(dot(before, after));
+        diagram.cell_area[i as usize] = 2.0 * turn_size(before, after);
         // Around cell i the edge to q runs from vertex 1 to vertex 0.
         diagram.edges.push(if i < q {
             Edge {
@@ -497,10 +493,16 @@ fn write_edges(diagram: &mut Diagram, edge_count: usize) {
     }
 }
 
-/// Area of the convex cell `i` stored at `cell`. A cell within 90 degrees of its first vertex is
-/// a fan of triangles (accurate for tiny cells); a larger one uses Gauss-Bonnet, 2 pi minus the
-/// turning angles between consecutive edge normals, which stays accurate for long thin cells
-/// whose vertices crowd near two antipodal points (nearly flat hulls), where the fan does not.
+/// Area of the convex cell `i` stored at `cell`. A cell within about 75 degrees of its first
+/// vertex is a fan of triangles (accurate for tiny cells); a larger one uses Gauss-Bonnet, 2 pi
+/// minus the turning angles between consecutive edge normals, which stays accurate for long
+/// thin cells whose vertices crowd near two antipodal points (nearly flat hulls), and for
+/// near-hemispheres, where the fan does not.
+///
+/// The fan needs the cell inside the open hemisphere around `v0`, and a fan triangle whose
+/// vertices are next to 90 degrees from `v0` has a phasor next to zero (a near-hemisphere
+/// with its vertices near one great circle gave the area 0). Requiring `v0 . v_k > 1/4`, far
+/// from the rounding of the vertices, keeps every phasor's real part above 1/2.
 fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 {
     let vertices = &diagram.cell_vertices[cell.clone()];
     let neighbors = &diagram.cell_neighbors[cell];
@@ -511,7 +513,7 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
     // stays accurate when the generators (or the edge's endpoints) are very close together.
     let edge_normal = |k: usize| bisector_normal(diagram.plane(i), diagram.plane(neighbors[k]));
     let v0 = at(0);
-    if (1..m).all(|k| dot(v0, at(k)) > 0.0) {
+    if (1..m).all(|k| dot(v0, at(k)) > 0.25) {
         // The fan's half areas add up to less than pi (the cell lies in the hemisphere around
         // v0), so their sum is the argument of the product of their phasors: one atan2 per
         // cell. A phasor's size is at most 4.2, so the product is rescaled every 64 factors,
@@ -527,16 +529,34 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
         }
         return 2.0 * im.atan2(re);
     }
-    // The cell is convex, so every turn lies in [0, pi) and its sine is the length of the cross
-    // product of the two normals (both are orthogonal to the vertex): no rounded sign is read,
-    // which matters at a sliver's sharp corner, where the normals are nearly opposite.
     let mut turning = 0.0;
     let mut before = edge_normal(m - 1);
     for k in 0..m {
         let after = edge_normal(k);
-        let turn = cross(before, after);
-        turning += dot(turn, turn).sqrt().atan2(dot(before, after));
+        turning += turn_size(before, after);
         before = after;
     }
     2.0 * PI - turning
+}
+
+/// The angle in `[0, pi]` between two nonzero vectors of any length, for a convex turn (a
+/// convex cell's turn between consecutive edge normals, a convex polygon's exterior angle).
+///
+/// Such a turn lies in `[0, pi)`, so its sine is the length of the cross product: no rounded
+/// sign is read, which matters when the turn is close to pi and the cross product is tiny.
+/// Normals formed from rows can be very short (close generators, radii near 90 degrees), and
+/// the squared length of their cross product can underflow to zero; such vectors are first
+/// scaled by powers of two (exact, and the angle is scale-free).
+fn turn_size(before: [f64; 3], after: [f64; 3]) -> f64 {
+    /// 2^-800: below this squared sine the square root may have lost digits to underflow.
+    const UNDERFLOW_RISK: f64 = f64::from_bits((1023 - 800) << 52);
+    let turn = cross(before, after);
+    let sine_squared = dot(turn, turn);
+    if sine_squared < UNDERFLOW_RISK {
+        if let (Some(b), Some(a)) = (scale_to_unit_range(before), scale_to_unit_range(after)) {
+            let turn = cross(b, a);
+            return dot(turn, turn).sqrt().atan2(dot(b, a));
+        }
+    }
+    sine_squared.sqrt().atan2(dot(before, after))
 }
