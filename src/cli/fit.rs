@@ -104,6 +104,7 @@ impl FitArgs {
             max_iterations: self.max_iterations,
             min_radius,
             method: Method::Hull,
+            radius_unit: self.unit()?,
         })
     }
 }
@@ -170,13 +171,13 @@ fn finish(
     seconds: f64,
 ) -> Result<ExitCode, Failure> {
     let unit = args.unit()?;
-    let per_unit = args.radians_per_unit();
-    let written: Vec<f64> = fit.radii.iter().map(|r| r / per_unit).collect();
+    // In the unit of the column already: the library built its caps from these numbers.
+    let written = &fit.radii;
     let rows = Rows::new(table, centres);
     let caps: Vec<Cap> = rows
         .centres
         .iter()
-        .zip(&written)
+        .zip(written)
         .map(|(&c, &r)| Cap::from_vector(c, r, unit))
         .collect::<Result<_, _>>()
         .map_err(|e| Failure::Usage(format!("a fitted radius cannot be written: {e}")))?;
@@ -190,7 +191,7 @@ fn finish(
         .map(|(a, t)| (a - t).abs() / t)
         .fold(0.0, f64::max);
     let converged = library_converged && error <= args.tolerance;
-    let csv = |out: Box<dyn Write + '_>| rows.write(out, &written, &areas);
+    let csv = |out: Box<dyn Write + '_>| rows.write(out, written, &areas);
     match args.format {
         FitFormat::Csv => write_output(args.output.as_ref(), csv)?,
         FitFormat::Summary => {

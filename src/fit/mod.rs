@@ -11,14 +11,15 @@
 
 mod hessian;
 mod newton;
+mod ordering;
 mod relax;
 
 pub use relax::{relax, LloydStep, RelaxOptions, Relaxed};
 
-use crate::cap::{normalise, Cap, RadiusUnit};
+use crate::cap::{normalise, RadiusUnit};
 use crate::predicates::{orient4, Sign};
 use crate::Method;
-use newton::{evaluate, max_relative_error, Evaluation, SMALLEST_COSINE};
+use newton::{evaluate, Evaluation, Representation, SMALLEST_COSINE};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// How [`fit_radii`] iterates and which gauge it reports.
@@ -32,6 +33,10 @@ pub struct FitOptions {
     pub min_radius: f64,
     /// The algorithm that builds each diagram.
     pub method: Method,
+    /// The unit of [`Fit::radii`]. The caps of every iterate are built from the radii in this
+    /// unit by [`Cap::from_vector`], so that the reported areas are exactly those of the
+    /// diagram a reader of the radii (in this unit) builds; see `papers/fit.md`.
+    pub radius_unit: RadiusUnit,
 }
 
 impl Default for FitOptions {
@@ -41,6 +46,7 @@ impl Default for FitOptions {
             max_iterations: 50,
             min_radius: 0.0,
             method: Method::Hull,
+            radius_unit: RadiusUnit::Radians,
         }
     }
 }
@@ -61,7 +67,8 @@ pub struct Step {
 /// Radii found by [`fit_radii`], with the areas they give.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fit {
-    /// Radius of cap `i` in radians, below pi/2; the smallest is [`FitOptions::min_radius`].
+    /// Radius of cap `i` in [`FitOptions::radius_unit`], below a quarter circle; the smallest
+    /// is [`FitOptions::min_radius`] (which is in radians).
     pub radii: Vec<f64>,
     /// Area of cell `i` (steradians) in the diagram of the caps with these radii.
     pub areas: Vec<f64>,
@@ -176,16 +183,22 @@ pub fn fit_radii(
     targets: &[f64],
     options: &FitOptions,
 ) -> Result<Fit, FitError> {
-    let problem = Problem::new(centres, Some(targets), options)?;
+    let mut problem = Problem::new(centres, Some(targets), options)?;
     problem.solve(None)
 }
 
-/// A checked fitting problem: unit centres, targets summing to 4 pi, valid options, and the
-/// diagram of equal radii (the start of every cold iteration).
+/// A checked fitting problem: the centres as given and as unit vectors, targets summing to
+/// 4 pi, valid options, and the diagram of equal radii (the start of every cold iteration).
 pub(crate) struct Problem {
+    /// The centres as given: the caps are built from these, as a reader of the result will.
+    pub(crate) given: Vec<[f64; 3]>,
+    /// The same, normalised.
     pub(crate) centres: Vec<[f64; 3]>,
     pub(crate) targets: Vec<f64>,
     pub(crate) options: FitOptions,
+    /// The diagram of equal radii of these centres, kept from the checks for the first cold
+    /// start (cleared when the centres move).
+    pub(crate) voronoi: Option<Evaluation>,
 }
 
 impl Problem {
@@ -210,11 +223,14 @@ impl Problem {
             Some(t) => scaled_targets(t)?,
             None => vec![4.0 * PI / centres.len() as f64; centres.len()],
         };
+        let given = centres.to_vec();
         let centres = unit_centres(centres)?;
         let problem = Problem {
+            given,
             centres,
             targets,
             options: *options,
+            voronoi: None,
         };
         problem.check_geometry()?;
         Ok(problem)
@@ -225,8 +241,24 @@ impl Problem {
     /// strictly inside their convex hull, that is strictly beneath every facet of it. The
     /// facets are the diagram's vertices, and around a vertex any three consecutive cells
     /// span its facet.
+    /// Returns that diagram.
     fn check_geometry(&self) -> Result<(), FitError> {
-        let voronoi = self.cold_start();
+        // On the unit centres' own rows, where equal directions give equal rows.
+        let rows = self
+            .centres
+            .iter()
+            .map(|c| [c[0], c[1], c[2], 1.0])
+            .collect();
+        let diagram =
+            crate::diagram_of_planes(crate::planes::Planes::from_rows(rows), self.options.method);
+        let areas = (0..diagram.len() as u32)
+            .map(|i| diagram.cell(i).map_or(0.0, |cell| cell.area))
+            .collect::<Vec<f64>>();
+        let voronoi = Evaluation {
+            diagram,
+            areas,
+            radii: Vec::new(),
+        };
         if let Some(&[repeat, first]) = voronoi.diagram.duplicates().first() {
             return Err(FitError::DuplicateCentres {
                 first: first as usize,
@@ -277,31 +309,41 @@ impl Problem {
         Ok(())
     }
 
-    /// The diagram of equal radii, where every distinct centre has a cell.
-    fn cold_start(&self) -> Evaluation {
-        evaluate(
-            &self.centres,
-            &vec![0.0; self.centres.len()],
-            self.options.method,
-        )
-        .expect("bug: equal weights are always representable")
+    /// The diagram of equal radii, where every distinct centre has a cell (the kept one when
+    /// there is one).
+    fn cold_start(&mut self) -> Evaluation {
+        self.voronoi.take().unwrap_or_else(|| self.equal_radii())
+    }
+
+    fn equal_radii(&self) -> Evaluation {
+        evaluate(&self.representation(), &vec![0.0; self.centres.len()])
+            .expect("bug: equal weights are always representable")
+    }
+
+    /// How the iterates become caps.
+    pub(crate) fn representation(&self) -> Representation<'_> {
+        Representation {
+            centres: &self.given,
+            min_radius: self.options.min_radius,
+            unit: self.options.radius_unit,
+            method: self.options.method,
+        }
     }
 
     /// Run the damped Newton iteration, from `warm` weights when their diagram has every cell
     /// non-empty, from equal radii otherwise; report the radii in the options' gauge.
-    pub(crate) fn solve(&self, warm: Option<&[f64]>) -> Result<Fit, FitError> {
+    pub(crate) fn solve(&mut self, warm: Option<&[f64]>) -> Result<Fit, FitError> {
         self.solve_with_weights(warm).map(|(fit, _)| fit)
     }
 
     /// [`Problem::solve`], also returning the weights reached (for warm starts).
     pub(crate) fn solve_with_weights(
-        &self,
+        &mut self,
         warm: Option<&[f64]>,
     ) -> Result<(Fit, Vec<f64>), FitError> {
-        let method = self.options.method;
         let (weights, start) = warm
             .and_then(|w| {
-                let evaluation = evaluate(&self.centres, w, method)?;
+                let evaluation = evaluate(&self.representation(), w)?;
                 evaluation
                     .areas
                     .iter()
@@ -309,33 +351,18 @@ impl Problem {
                     .then(|| (w.to_vec(), evaluation))
             })
             .unwrap_or_else(|| (vec![0.0; self.centres.len()], self.cold_start()));
-        // Iterate a little below the tolerance: the reported areas are those of the caps,
-        // whose cosines are rounded once more from the radii.
         let outcome = newton::newton(
-            &self.centres,
+            &self.representation(),
             &self.targets,
             weights,
             start,
-            0.5 * self.options.tolerance,
+            self.options.tolerance,
             self.options.max_iterations,
-            method,
         );
-        let radii = radii_in_gauge(&outcome.weights, self.options.min_radius);
-        let caps: Vec<Cap> = self
-            .centres
-            .iter()
-            .zip(&radii)
-            .map(|(&c, &r)| Cap::from_vector(c, r, RadiusUnit::Radians))
-            .collect::<Result<_, _>>()
-            .expect("bug: the gauge gives radii below pi/2");
-        let diagram = crate::diagram(&caps, method).expect("bug: a fit has centres");
-        let areas: Vec<f64> = (0..diagram.len() as u32)
-            .map(|i| diagram.cell(i).map_or(0.0, |cell| cell.area))
-            .collect();
         let fit = Fit {
-            max_relative_error: max_relative_error(&areas, &self.targets),
-            radii,
-            areas,
+            max_relative_error: outcome.max_relative_error,
+            radii: outcome.radii,
+            areas: outcome.areas,
             targets: self.targets.clone(),
             iterations: outcome.iterations,
             history: outcome.history,
@@ -409,26 +436,9 @@ fn unit_centres(centres: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, FitError> {
         .collect()
 }
 
-/// Radii (radians) for weights in any gauge, in the gauge whose smallest radius is
-/// `min_radius`: `cos r_i = cos(min_radius) exp(-(w_i - min w))`. The radius is taken from
-/// `1 - cos r_i`, computed without cancellation, so that small radii keep full precision.
-fn radii_in_gauge(weights: &[f64], min_radius: f64) -> Vec<f64> {
-    let low = weights.iter().copied().fold(f64::INFINITY, f64::min);
-    let half_sine = (0.5 * min_radius).sin();
-    let cosine = min_radius.cos();
-    weights
-        .iter()
-        .map(|&w| {
-            // 1 - cos(r) = (1 - cos(min_radius)) + cos(min_radius) (1 - exp(-(w - low))).
-            let one_minus = 2.0 * half_sine * half_sine - cosine * (low - w).exp_m1();
-            2.0 * (0.5 * one_minus).sqrt().min(1.0).asin()
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::newton::radii_in_gauge;
 
     #[test]
     fn gauge_gives_the_minimum_radius_and_the_weight_differences() {

@@ -12,56 +12,114 @@
 //! diagram; a trial with an empty cell is simply rejected.
 
 use super::hessian::{area_jacobian, Laplacian};
+use super::ordering::nested_dissection;
 use super::Step;
-use crate::planes::Planes;
-use crate::{diagram_of_planes, Diagram, Method};
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{ColMut, Side};
+use crate::cap::{Cap, RadiusUnit};
+use crate::{Diagram, Method};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{ColMut, Conj, Side};
+use rayon::prelude::*;
 
 /// Smallest `cos r` (relative to the smallest cap of the gauge) a trial point may give a cap:
 /// beyond it the radius, which is within 1e-12 of a quarter circle, no longer carries the
 /// weight to useful precision in f64.
 pub(crate) const SMALLEST_COSINE: f64 = 1e-12;
 
+/// The largest relative error below which a Newton step that needs damping, or does not
+/// reduce the error, ends the iteration.
+const ROUNDING_REGIME: f64 = 1e-7;
+
 /// How often a step may be halved before the iteration gives up.
 const MAX_HALVINGS: u32 = 40;
 
-/// The diagram of the centres under `weights`, with its cell areas (0 for an empty cell).
+/// The diagram of an iterate's caps, with its cell areas (0 for an empty cell) and the radii.
 pub(crate) struct Evaluation {
     pub(crate) diagram: Diagram,
     pub(crate) areas: Vec<f64>,
+    /// The radii of the caps, in the representation's unit.
+    pub(crate) radii: Vec<f64>,
 }
 
-/// Build the diagram of unit `centres` with weights `w` (any gauge): the rows are
-/// `(c_i, exp(-(w_i - min w)))`. `None` when the weights spread so far that some cosine falls
-/// below [`SMALLEST_COSINE`].
-pub(crate) fn evaluate(
-    centres: &[[f64; 3]],
-    weights: &[f64],
-    method: Method,
-) -> Option<Evaluation> {
+/// How an iterate becomes caps: the centres as given (each normalised by [`Cap`], as a reader
+/// of the result will), the gauge, and the unit the radii are written in. Every diagram of
+/// the iteration is the diagram of exactly the caps reported, so the reported areas are the
+/// iterate's and no rounding separates them.
+pub(crate) struct Representation<'a> {
+    pub(crate) centres: &'a [[f64; 3]],
+    pub(crate) min_radius: f64,
+    pub(crate) unit: RadiusUnit,
+    pub(crate) method: Method,
+}
+
+/// The diagram of the caps of `weights` (any gauge), with its cell areas (0 for an empty
+/// cell) and the radii. `None` when the weights spread so far that some cosine falls below
+/// [`SMALLEST_COSINE`] of the smallest cap's.
+pub(crate) fn evaluate(representation: &Representation, weights: &[f64]) -> Option<Evaluation> {
     let low = weights.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut rows = Vec::with_capacity(centres.len());
-    for (c, &w) in centres.iter().zip(weights) {
-        let t = (low - w).exp();
-        if t.is_nan() || t < SMALLEST_COSINE {
-            return None;
-        }
-        rows.push([c[0], c[1], c[2], t]);
+    if weights
+        .iter()
+        .any(|&w| (low - w).exp().is_nan() || (low - w).exp() < SMALLEST_COSINE)
+    {
+        return None;
     }
-    let diagram = diagram_of_planes(Planes::from_rows(rows), method);
+    let unit = representation.unit;
+    let radii: Vec<f64> = radii_in_gauge(weights, representation.min_radius)
+        .into_iter()
+        .map(|r| match unit {
+            RadiusUnit::Degrees => r.to_degrees(),
+            RadiusUnit::Kilometres { sphere_radius_km } => r * sphere_radius_km,
+            _ => r,
+        })
+        .collect();
+    let caps: Vec<Cap> = representation
+        .centres
+        .par_iter()
+        .zip(&radii)
+        .map(|(&c, &r)| Cap::from_vector(c, r, unit))
+        .collect::<Result<_, _>>()
+        .ok()?;
+    let diagram = crate::diagram(&caps, representation.method).ok()?;
     let areas = (0..diagram.len() as u32)
         .map(|i| diagram.cell(i).map_or(0.0, |cell| cell.area))
         .collect();
-    Some(Evaluation { diagram, areas })
+    Some(Evaluation {
+        diagram,
+        areas,
+        radii,
+    })
+}
+
+/// Radii (radians) for weights in any gauge, in the gauge whose smallest radius is
+/// `min_radius`: `cos r_i = cos(min_radius) exp(-(w_i - min w))`. The radius is taken from
+/// `1 - cos r_i`, computed without cancellation, so that small radii keep full precision.
+pub(crate) fn radii_in_gauge(weights: &[f64], min_radius: f64) -> Vec<f64> {
+    let low = weights.iter().copied().fold(f64::INFINITY, f64::min);
+    let half_sine = (0.5 * min_radius).sin();
+    let cosine = min_radius.cos();
+    weights
+        .iter()
+        .map(|&w| {
+            // 1 - cos(r) = (1 - cos(min_radius)) + cos(min_radius) (1 - exp(-(w - low))).
+            let one_minus = 2.0 * half_sine * half_sine - cosine * (low - w).exp_m1();
+            2.0 * (0.5 * one_minus).sqrt().min(1.0).asin()
+        })
+        .collect()
 }
 
 /// The iterate and its record.
 pub(crate) struct Outcome {
     /// The weights with the smallest largest relative error met (gauge: any).
     pub(crate) weights: Vec<f64>,
+    /// Their caps' radii (in the representation's unit) and cell areas.
+    pub(crate) radii: Vec<f64>,
+    pub(crate) areas: Vec<f64>,
+    /// That largest relative error.
+    pub(crate) max_relative_error: f64,
     pub(crate) iterations: usize,
     pub(crate) history: Vec<Step>,
 }
@@ -93,13 +151,12 @@ fn relative_norm(residual: &[f64], targets: &[f64]) -> f64 {
 /// `targets` (summing to 4 pi), until the largest relative error is at most `tolerance` or
 /// `max_iterations` Newton steps were taken.
 pub(crate) fn newton(
-    centres: &[[f64; 3]],
+    representation: &Representation,
     targets: &[f64],
     mut weights: Vec<f64>,
     start: Evaluation,
     tolerance: f64,
     max_iterations: usize,
-    method: Method,
 ) -> Outcome {
     let smallest = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
     let mut current = start;
@@ -117,9 +174,20 @@ pub(crate) fn newton(
         step: 0.0,
         diagrams: 1,
     }];
-    let mut best = (error, weights.clone());
+    let mut best = (
+        error,
+        weights.clone(),
+        current.radii.clone(),
+        current.areas.clone(),
+    );
     let mut iterations = 0;
-    let mut solver = NewtonSolver::default();
+    let points = (0..targets.len() as u32)
+        .map(|i| {
+            let row = current.diagram.plane(i);
+            [row[0], row[1], row[2]]
+        })
+        .collect();
+    let mut solver = NewtonSolver::new(points);
     while error > tolerance && iterations < max_iterations {
         let jacobian = area_jacobian(&current.diagram);
         if at_precision_floor(&jacobian, &residual, targets, tolerance) {
@@ -140,7 +208,7 @@ pub(crate) fn newton(
                 .map(|(w, p)| w + alpha * p)
                 .collect();
             diagrams += 1;
-            if let Some(evaluation) = evaluate(centres, &trial, method) {
+            if let Some(evaluation) = evaluate(representation, &trial) {
                 let trial_residual: Vec<f64> = evaluation
                     .areas
                     .iter()
@@ -165,6 +233,7 @@ pub(crate) fn newton(
         weights = trial;
         current = evaluation;
         residual = trial_residual;
+        let before_error = error;
         error = max_relative_error(&current.areas, targets);
         history.push(Step {
             max_relative_error: error,
@@ -173,11 +242,24 @@ pub(crate) fn newton(
             diagrams,
         });
         if error < best.0 {
-            best = (error, weights.clone());
+            best = (
+                error,
+                weights.clone(),
+                current.radii.clone(),
+                current.areas.clone(),
+            );
+        }
+        // Close to the solution a full Newton step gains digits quadratically; one that has
+        // to be damped there, or that gains nothing, is steered by rounding (the floor below).
+        if before_error <= ROUNDING_REGIME && (alpha < 1.0 || error >= before_error) {
+            break;
         }
     }
     Outcome {
+        max_relative_error: best.0,
         weights: best.1,
+        radii: best.2,
+        areas: best.3,
         iterations,
         history,
     }
@@ -204,15 +286,27 @@ fn at_precision_floor(
 
 /// Newton directions `p` with `L p = -residual` and `p_{n-1} = 0` (the gauge), by a sparse
 /// Cholesky factorisation of `L` without its last row and column, which is positive definite
-/// when the graph of non-empty cells is connected and holds every cell. The fill-reducing
-/// ordering and symbolic factorisation (the larger part of the cost) are kept while the
-/// Delaunay graph stays the same, as it does once the iteration settles.
-#[derive(Default)]
+/// when the graph of non-empty cells is connected and holds every cell. Each factorisation is
+/// exact up to rounding; its fill-reducing ordering is a nested dissection of the current
+/// graph (`ordering`), and the symbolic factorisation is kept while the graph stays the same,
+/// as it does once the iteration settles.
 pub(crate) struct NewtonSolver {
-    pattern: Option<(Vec<usize>, Vec<usize>, SymbolicLlt<usize>)>,
+    /// Where each cell's centre is (for the dissection).
+    points: Vec<[f64; 3]>,
+    /// The last pattern (column pointers and row indices of the lower triangle) and its
+    /// symbolic factorisation.
+    pattern: Option<(Vec<usize>, Vec<usize>, SymbolicCholesky<usize>)>,
 }
 
 impl NewtonSolver {
+    /// A solver for the diagrams of these unit centres.
+    pub(crate) fn new(points: Vec<[f64; 3]>) -> NewtonSolver {
+        NewtonSolver {
+            points,
+            pattern: None,
+        }
+    }
+
     /// The direction, or `None` when the factorisation fails (a cell without edges).
     pub(crate) fn direction(&mut self, jacobian: &Laplacian, residual: &[f64]) -> Option<Vec<f64>> {
         let n = residual.len();
@@ -244,19 +338,50 @@ impl NewtonSolver {
         col_ptr.push(row_idx.len());
         let reuse = matches!(&self.pattern, Some((c, r, _)) if *c == col_ptr && *r == row_idx);
         if !reuse {
-            let structure =
-                SymbolicSparseColMat::new_checked(m, m, col_ptr.clone(), None, row_idx.clone());
-            let symbolic = SymbolicLlt::try_new(structure.as_ref(), Side::Lower).ok()?;
+            let (forward, inverse) = nested_dissection(
+                m,
+                jacobian.edges.iter().map(|e| (e.0 as usize, e.1 as usize)),
+                &self.points,
+            );
+            let structure = SymbolicSparseColMatRef::new_checked(m, m, &col_ptr, None, &row_idx);
+            let symbolic = factorize_symbolic_cholesky(
+                structure,
+                Side::Lower,
+                SymmetricOrdering::Custom(PermRef::new_checked(&forward, &inverse, m)),
+                Default::default(),
+            )
+            .ok()?;
             self.pattern = Some((col_ptr, row_idx, symbolic));
         }
         let (col_ptr, row_idx, symbolic) = self.pattern.as_ref()?;
-        let structure =
-            SymbolicSparseColMat::new_checked(m, m, col_ptr.clone(), None, row_idx.clone());
-        let matrix = SparseColMatRef::new(structure.as_ref(), &values);
-        let llt = Llt::try_new_with_symbolic(symbolic.clone(), matrix, Side::Lower).ok()?;
+        let structure = SymbolicSparseColMatRef::new_checked(m, m, col_ptr, None, row_idx);
+        let matrix = SparseColMatRef::new(structure, &values);
+        let par = faer::get_global_parallelism();
+        let mut factor = vec![0.0; symbolic.len_val()];
+        let scratch = symbolic
+            .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, par));
+        let mut memory = MemBuffer::try_new(scratch).ok()?;
+        let stack = MemStack::new(&mut memory);
+        let llt = symbolic
+            .factorize_numeric_llt(
+                &mut factor,
+                matrix,
+                Side::Lower,
+                Default::default(),
+                par,
+                stack,
+                Default::default(),
+            )
+            .ok()?;
         let mut p: Vec<f64> = residual.iter().map(|r| -r).collect();
         p[m] = 0.0;
-        llt.solve_in_place(ColMut::from_slice_mut(&mut p[..m]));
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            ColMut::from_slice_mut(&mut p[..m]).as_mat_mut(),
+            par,
+            stack,
+        );
         p.iter().all(|x| x.is_finite()).then_some(p)
     }
 }

@@ -63,7 +63,7 @@ pub fn relax(
     let mut weights: Option<Vec<f64>> = None;
     loop {
         let (fit, reached) = problem.solve_with_weights(weights.as_deref())?;
-        let diagram = evaluate(&problem.centres, &reached, options.fit.method)
+        let diagram = evaluate(&problem.representation(), &reached)
             .expect("bug: converged weights are representable")
             .diagram;
         let centroids: Vec<[f64; 3]> = (0..problem.centres.len() as u32)
@@ -99,6 +99,8 @@ pub fn relax(
             .into_iter()
             .map(|g| normalise(g).expect("bug: a centroid is a unit vector"))
             .collect();
+        problem.given = problem.centres.clone();
+        problem.voronoi = None;
         weights = Some(reached);
     }
 }
