@@ -194,12 +194,11 @@ pub fn fit_radii(
     targets: &[f64],
     options: &FitOptions,
 ) -> Result<Fit, FitError> {
-    let mut problem = Problem::new(centres, Some(targets), options)?;
-    problem.solve(None)
+    Problem::new(centres, Some(targets), options)?.solve(None)
 }
 
 /// A checked fitting problem: the centres as given and as unit vectors, targets summing to
-/// 4 pi, valid options, and the diagram of equal radii (the start of every cold iteration).
+/// 4 pi, and valid options.
 pub(crate) struct Problem {
     /// The centres as given: the caps are built from these, as a reader of the result will.
     pub(crate) given: Vec<[f64; 3]>,
@@ -207,9 +206,6 @@ pub(crate) struct Problem {
     pub(crate) centres: Vec<[f64; 3]>,
     pub(crate) targets: Vec<f64>,
     pub(crate) options: FitOptions,
-    /// The diagram of equal radii of these centres, kept from the checks for the first cold
-    /// start (cleared when the centres move).
-    pub(crate) voronoi: Option<Evaluation>,
 }
 
 impl Problem {
@@ -241,7 +237,6 @@ impl Problem {
             centres,
             targets,
             options: *options,
-            voronoi: None,
         };
         problem.check_geometry()?;
         Ok(problem)
@@ -251,10 +246,9 @@ impl Problem {
     /// centres: they do not all lie in one closed hemisphere exactly when the origin is
     /// strictly inside their convex hull, that is strictly beneath every facet of it. The
     /// facets are the diagram's vertices, and around a vertex any three consecutive cells
-    /// span its facet.
-    /// Returns that diagram.
+    /// span its facet. The diagram is built on the unit centres' own rows (where equal
+    /// directions give equal rows), not on the caps of the iteration.
     fn check_geometry(&self) -> Result<(), FitError> {
-        // On the unit centres' own rows, where equal directions give equal rows.
         let rows = self
             .centres
             .iter()
@@ -320,13 +314,9 @@ impl Problem {
         Ok(())
     }
 
-    /// The diagram of equal radii, where every distinct centre has a cell (the kept one when
-    /// there is one).
-    fn cold_start(&mut self) -> Evaluation {
-        self.voronoi.take().unwrap_or_else(|| self.equal_radii())
-    }
-
-    fn equal_radii(&self) -> Evaluation {
+    /// The diagram of equal radii, where every distinct centre has a cell: the start of every
+    /// cold iteration.
+    fn cold_start(&self) -> Evaluation {
         evaluate(&self.representation(), &vec![0.0; self.centres.len()])
             .expect("bug: equal weights are always representable")
     }
@@ -343,15 +333,13 @@ impl Problem {
 
     /// Run the damped Newton iteration, from `warm` weights when their diagram has every cell
     /// non-empty, from equal radii otherwise; report the radii in the options' gauge.
-    pub(crate) fn solve(&mut self, warm: Option<&[f64]>) -> Result<Fit, FitError> {
-        self.solve_with_weights(warm).map(|(fit, _)| fit)
+    pub(crate) fn solve(&self, warm: Option<&[f64]>) -> Result<Fit, FitError> {
+        self.solve_with_weights(warm).map(|solved| solved.fit)
     }
 
-    /// [`Problem::solve`], also returning the weights reached (for warm starts).
-    pub(crate) fn solve_with_weights(
-        &mut self,
-        warm: Option<&[f64]>,
-    ) -> Result<(Fit, Vec<f64>), FitError> {
+    /// [`Problem::solve`], also returning the weights reached (for warm starts) and their
+    /// diagram.
+    pub(crate) fn solve_with_weights(&self, warm: Option<&[f64]>) -> Result<Solved, FitError> {
         let (weights, start) = warm
             .and_then(|w| {
                 let evaluation = evaluate(&self.representation(), w)?;
@@ -378,14 +366,32 @@ impl Problem {
             iterations: outcome.iterations,
             history: outcome.history,
         };
-        if fit.max_relative_error <= self.options.tolerance {
-            Ok((fit, outcome.weights))
-        } else {
-            Err(FitError::NotConverged {
+        if fit.max_relative_error > self.options.tolerance {
+            return Err(FitError::NotConverged {
                 best: Box::new(fit),
-            })
+            });
         }
+        let diagram = match outcome.diagram {
+            Some(diagram) => diagram,
+            None => {
+                evaluate(&self.representation(), &outcome.weights)
+                    .expect("bug: the weights of an iterate are representable")
+                    .diagram
+            }
+        };
+        Ok(Solved {
+            fit,
+            weights: outcome.weights,
+            diagram,
+        })
     }
+}
+
+/// A converged fit with the weights reached (any gauge) and the diagram of its caps.
+pub(crate) struct Solved {
+    pub(crate) fit: Fit,
+    pub(crate) weights: Vec<f64>,
+    pub(crate) diagram: crate::Diagram,
 }
 
 fn check_options(options: &FitOptions) -> Result<(), FitError> {

@@ -122,6 +122,9 @@ pub(crate) struct Outcome {
     pub(crate) max_relative_error: f64,
     pub(crate) iterations: usize,
     pub(crate) history: Vec<Step>,
+    /// The diagram of those weights, when it is the last one built (as it is after a
+    /// converged iteration); `None` otherwise.
+    pub(crate) diagram: Option<Diagram>,
 }
 
 /// Largest `|A_i - nu_i| / nu_i`.
@@ -181,6 +184,7 @@ pub(crate) fn newton(
         current.areas.clone(),
     );
     let mut iterations = 0;
+    let mut best_is_current = true;
     let points = (0..targets.len() as u32)
         .map(|i| {
             let row = current.diagram.plane(i);
@@ -242,7 +246,8 @@ pub(crate) fn newton(
             step: alpha,
             diagrams,
         });
-        if error < best.0 {
+        best_is_current = error < best.0;
+        if best_is_current {
             best = (
                 error,
                 weights.clone(),
@@ -263,6 +268,7 @@ pub(crate) fn newton(
         areas: best.3,
         iterations,
         history,
+        diagram: best_is_current.then_some(current.diagram),
     }
 }
 
@@ -384,5 +390,72 @@ impl NewtonSolver {
             stack,
         );
         p.iter().all(|x| x.is_finite()).then_some(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use std::f64::consts::PI;
+
+    fn direction(rng: &mut ChaCha8Rng) -> [f64; 3] {
+        let z: f64 = rng.gen_range(-1.0..1.0);
+        let phi: f64 = rng.gen_range(0.0..2.0 * PI);
+        let s = (1.0 - z * z).sqrt();
+        [s * phi.cos(), s * phi.sin(), z]
+    }
+
+    /// The full Newton step from equal radii, and whether its diagram has an empty cell.
+    fn full_step_empties_a_cell(representation: &Representation, targets: &[f64]) -> bool {
+        let n = targets.len();
+        let start = evaluate(representation, &vec![0.0; n]).unwrap();
+        let residual: Vec<f64> = start
+            .areas
+            .iter()
+            .zip(targets)
+            .map(|(a, t)| a - t)
+            .collect();
+        let points = representation.centres.to_vec();
+        let direction = NewtonSolver::new(points)
+            .direction(&area_jacobian(&start.diagram), &residual)
+            .unwrap();
+        evaluate(representation, &direction).is_some_and(|e| e.areas.contains(&0.0))
+    }
+
+    #[test]
+    fn a_full_step_that_empties_a_cell_is_rejected_and_the_fit_recovers() {
+        let mut emptied = 0;
+        for (seed, spread) in [(1, 1e3), (2, 1e4), (3, 1e5f64)] {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let n = 400;
+            let centres: Vec<[f64; 3]> = (0..n).map(|_| direction(&mut rng)).collect();
+            let raw: Vec<f64> = (0..n)
+                .map(|_| spread.powf(rng.gen_range(0.0..1.0)))
+                .collect();
+            let total: f64 = raw.iter().sum();
+            let targets: Vec<f64> = raw.iter().map(|t| t * 4.0 * PI / total).collect();
+            let representation = Representation {
+                centres: &centres,
+                min_radius: 0.0,
+                unit: RadiusUnit::Radians,
+                method: Method::Hull,
+            };
+            let empties = full_step_empties_a_cell(&representation, &targets);
+            let start = evaluate(&representation, &vec![0.0; n]).unwrap();
+            let outcome = newton(&representation, &targets, vec![0.0; n], start, 1e-9, 100);
+            assert!(
+                outcome.max_relative_error <= 1e-9,
+                "spread {spread}: {:e}",
+                outcome.max_relative_error
+            );
+            if empties {
+                // The first step's full trial was rejected: damped, more than one diagram.
+                assert!(outcome.history[1].step < 1.0 && outcome.history[1].diagrams > 1);
+                emptied += 1;
+            }
+        }
+        assert!(emptied >= 1, "no full step emptied a cell");
     }
 }

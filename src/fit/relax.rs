@@ -1,8 +1,7 @@
 //! Centroidal diagrams with prescribed areas: Lloyd steps (every centre moves to its cell's
 //! spherical centroid) alternated with the area fit.
 
-use super::newton::evaluate;
-use super::{Fit, FitError, FitOptions, Problem};
+use super::{Fit, FitError, FitOptions, Problem, Solved};
 use crate::cap::normalise;
 use crate::vector::{cross, dot};
 
@@ -62,10 +61,11 @@ pub fn relax(
     let mut history = Vec::with_capacity(options.iterations);
     let mut weights: Option<Vec<f64>> = None;
     loop {
-        let (fit, reached) = problem.solve_with_weights(weights.as_deref())?;
-        let diagram = evaluate(&problem.representation(), &reached)
-            .expect("bug: converged weights are representable")
-            .diagram;
+        let Solved {
+            fit,
+            weights: reached,
+            diagram,
+        } = problem.solve_with_weights(weights.as_deref())?;
         let centroids: Vec<[f64; 3]> = (0..problem.centres.len() as u32)
             .map(|i| {
                 diagram
@@ -101,7 +101,6 @@ pub fn relax(
             .map(|g| normalise(g).expect("bug: a centroid is a unit vector"))
             .collect();
         problem.given = problem.centres.clone();
-        problem.voronoi = None;
         weights = Some(reached);
     }
 }
