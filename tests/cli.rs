@@ -1,25 +1,10 @@
 //! The `slvd` binary on small inputs: output schema and content, errors, exit codes.
 
-use serde_json::Value;
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+mod runner;
 
-/// Run `slvd args...` with `stdin` as standard input.
-fn slvd(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slvd"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the slvd binary runs");
-    // slvd may exit on bad arguments before reading its input: a closed pipe is no error here.
-    let written = child.stdin.take().unwrap().write_all(stdin.as_bytes());
-    if let Err(error) = written {
-        assert_eq!(error.kind(), std::io::ErrorKind::BrokenPipe, "{error}");
-    }
-    child.wait_with_output().unwrap()
-}
+use runner::slvd_with_input as slvd;
+use serde_json::Value;
+use std::process::{Command, Output};
 
 fn stdout(output: &Output) -> String {
     String::from_utf8(output.stdout.clone()).unwrap()

@@ -3,16 +3,16 @@
 //! integration, and hand-decided infeasible inputs.
 
 mod common;
+mod runner;
 
 use common::{random_direction, rng};
 use rand::Rng;
+use runner::slvd_with_input as slvd;
 use spherical_laguerre::fit::RelaxOptions;
 use spherical_laguerre::{
     diagram, fit_radii, relax, Cap, FitError, FitOptions, Method, RadiusUnit,
 };
 use std::f64::consts::PI;
-use std::io::Write;
-use std::process::{Command, Stdio};
 
 fn uniform(seed: u64, n: usize) -> Vec<[f64; 3]> {
     let mut rng = rng(seed);
@@ -85,18 +85,78 @@ fn uniform_centres_equal_targets() {
     assert!(steps <= 10, "{steps} steps");
 }
 
+/// The precision floor of cell `i` (steradians): `8 eps (sum_j L_ij + nu_i)` with
+/// `L_ij = |a - b| (m . P_i) / |P_i - P_j|` the derivative of cell `i`'s area in the weight of
+/// its neighbour `j` (`papers/fit.md`), computed here from the public diagram of the caps. A
+/// cosine carries its weight only to an ulp, so no f64 radii set a cell better than a few ulps
+/// of its weights times these derivatives.
+fn floors(caps: &[Cap], d: &spherical_laguerre::Diagram, targets: &[f64]) -> Vec<f64> {
+    let dual = |i: u32| {
+        let cap = &caps[i as usize];
+        cap.centre().map(|x| x / cap.cos_radius())
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut sums = vec![0.0; caps.len()];
+    for edge in d.edges() {
+        let Some([a, b]) = edge.vertices else {
+            continue;
+        };
+        let (a, b) = (d.vertices()[a as usize], d.vertices()[b as usize]);
+        let [i, j] = edge.cells;
+        let (p, q) = (dual(i), dual(j));
+        let chord = [0, 1, 2].map(|k| a[k] - b[k]);
+        let mid = [0, 1, 2].map(|k| a[k] + b[k]);
+        let gap = [0, 1, 2].map(|k| p[k] - q[k]);
+        let weight =
+            dot(chord, chord).sqrt() * dot(mid, p) / (dot(mid, mid).sqrt() * dot(gap, gap).sqrt());
+        sums[i as usize] += weight;
+        sums[j as usize] += weight;
+    }
+    let total: f64 = targets.iter().sum();
+    sums.iter()
+        .zip(targets)
+        .map(|(s, t)| 8.0 * f64::EPSILON * (s + t * 4.0 * PI / total))
+        .collect()
+}
+
 #[test]
 fn uniform_centres_targets_spread_100x() {
+    // At the default tolerance: every cell within 1e-9 relative, or, where the closest centre
+    // pairs make the f64 weights too coarse for that, within the precision floor; such cells
+    // are few and still within 1e-8.
     let n = 20000;
-    let targets = spread_targets(3, n, 100.0);
-    // At this size a few cells sit at the f64 precision floor of their weights, a few 1e-9
-    // relative (papers/fit.md), so the tolerance is the floor's order, not the default 1e-9.
-    let options = FitOptions {
-        tolerance: 1e-8,
-        ..FitOptions::default()
+    let (centres, targets) = (uniform(2, n), spread_targets(3, n, 100.0));
+    let options = FitOptions::default();
+    let fit = match fit_radii(&centres, &targets, &options) {
+        Ok(fit) => fit,
+        Err(FitError::NotConverged { best }) => *best,
+        Err(e) => panic!("{e}"),
     };
-    let steps = converged(&uniform(2, n), &targets, &options);
-    assert!(steps <= 15, "{steps} steps");
+    assert!(fit.iterations <= 15, "{} steps", fit.iterations);
+    let caps: Vec<Cap> = centres
+        .iter()
+        .zip(&fit.radii)
+        .map(|(&c, &r)| Cap::from_vector(c, r, RadiusUnit::Radians).unwrap())
+        .collect();
+    let d = diagram(&caps, Method::Hull).unwrap();
+    let floor = floors(&caps, &d, &targets);
+    let mut above = 0;
+    for (i, &floor) in floor.iter().enumerate() {
+        let area = d.cell(i as u32).map_or(0.0, |c| c.area);
+        let (target, error) = (fit.targets[i], (area - fit.targets[i]).abs());
+        assert_eq!(
+            area, fit.areas[i],
+            "cell {i}: the reported area is the diagram's"
+        );
+        if error > 1e-9 * target {
+            above += 1;
+            assert!(
+                error <= floor && error <= 1e-8 * target,
+                "cell {i}: error {error:e} sr, floor {floor:e} sr, target {target:e}"
+            );
+        }
+    }
+    assert!(above <= n / 1000, "{above} cells above 1e-9");
 }
 
 #[test]
@@ -273,6 +333,47 @@ fn not_converged_carries_the_best_radii() {
     let error = independent_error(&centres, &best.radii, &targets);
     assert!((error - best.max_relative_error).abs() <= 1e-9 * error.max(1.0));
     assert!(best.max_relative_error < best.history[0].max_relative_error);
+    // The best of the iterates is the one carried.
+    let least = best
+        .history
+        .iter()
+        .map(|s| s.max_relative_error)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(best.max_relative_error, least);
+}
+
+#[test]
+fn newton_converges_quadratically_near_the_solution() {
+    // Once full steps are taken, each squares the error (up to a constant) until the f64
+    // floor (a few 1e-12 here, papers/fit.md), so steps ending below 1e-10 are not judged.
+    let n = 3000;
+    let fit = fit_radii(
+        &uniform(20, n),
+        &spread_targets(21, n, 10.0),
+        &FitOptions {
+            tolerance: 1e-13,
+            ..FitOptions::default()
+        },
+    );
+    let history = match fit {
+        Ok(fit) => fit.history,
+        Err(FitError::NotConverged { best }) => best.history,
+        Err(e) => panic!("{e}"),
+    };
+    let errors: Vec<f64> = history.iter().map(|s| s.max_relative_error).collect();
+    let mut quadratic = 0;
+    for k in 1..history.len() {
+        let (before, after) = (errors[k - 1], errors[k]);
+        if history[k].step == 1.0 && before < 0.1 && after > 1e-10 {
+            assert!(
+                after <= 10.0 * before * before,
+                "step {k}: {before:e} -> {after:e} ({errors:?})"
+            );
+            quadratic += 1;
+        }
+    }
+    assert!(quadratic >= 2, "{errors:?}");
+    assert!(errors.last().unwrap() < &1e-11, "{errors:?}");
 }
 
 #[test]
@@ -372,6 +473,60 @@ fn centroids_match_monte_carlo() {
 }
 
 #[test]
+fn centroids_of_lunes_worked_by_hand() {
+    // Centres on the equator: every bisector plane holds the polar axis, so the cells are
+    // lunes between meridians. Between longitudes `a` and `b` a lune has area `2 (b - a)` and
+    // vector area `integral of u dA = (pi / 2) (sin b - sin a, cos a - cos b, 0)`.
+    let longitudes = [0.0f64, 100f64.to_radians(), 220f64.to_radians()];
+    let radii = [0.3, 0.5, 0.2];
+    let caps: Vec<Cap> = longitudes
+        .iter()
+        .zip(&radii)
+        .map(|(&l, &r)| Cap::from_vector([l.cos(), l.sin(), 0.0], r, RadiusUnit::Radians).unwrap())
+        .collect();
+    let d = diagram(&caps, Method::Hull).unwrap();
+    // The meridian between neighbours i and j = i + 1: cos(x - l_i) / cos r_i equals
+    // cos(x - l_j) / cos r_j, that is A cos x + B sin x = 0; the root between l_i and l_j.
+    let boundary = |i: usize| {
+        let j = (i + 1) % 3;
+        let (ti, tj) = (radii[i].cos(), radii[j].cos());
+        let a = tj * longitudes[i].cos() - ti * longitudes[j].cos();
+        let b = tj * longitudes[i].sin() - ti * longitudes[j].sin();
+        let x = (-a).atan2(b);
+        let gap = (longitudes[j] - longitudes[i]).rem_euclid(2.0 * PI);
+        [x, x + PI]
+            .into_iter()
+            .map(|x| x.rem_euclid(2.0 * PI))
+            .find(|x| (x - longitudes[i]).rem_euclid(2.0 * PI) < gap)
+            .unwrap()
+    };
+    for i in 0..3 {
+        let (from, to) = (boundary((i + 2) % 3), boundary(i));
+        let to = from + (to - from).rem_euclid(2.0 * PI);
+        let area = d.cell(i as u32).unwrap().area;
+        assert!(
+            (area - 2.0 * (to - from)).abs() < 1e-13,
+            "cell {i}: area {area}"
+        );
+        let expected = [
+            0.5 * PI * (to.sin() - from.sin()),
+            0.5 * PI * (from.cos() - to.cos()),
+            0.0,
+        ];
+        let vector = d.vector_area(i as u32).unwrap();
+        let centroid = d.centroid(i as u32).unwrap();
+        let length = expected.iter().map(|x| x * x).sum::<f64>().sqrt();
+        for k in 0..3 {
+            assert!(
+                (vector[k] - expected[k]).abs() < 1e-13,
+                "cell {i}: {vector:?}"
+            );
+            assert!((centroid[k] - expected[k] / length).abs() < 1e-13);
+        }
+    }
+}
+
+#[test]
 fn relax_moves_centres_to_centroids_with_equal_areas() {
     let n = 300;
     let centres = uniform(18, n);
@@ -406,18 +561,6 @@ fn relax_moves_centres_to_centroids_with_equal_areas() {
         })
         .fold(0.0, f64::max);
     assert!((distance - relaxed.max_centroid_distance).abs() < 1e-6);
-}
-
-fn slvd(args: &[&str], stdin: &str) -> std::process::Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slvd"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
-    child.wait_with_output().unwrap()
 }
 
 /// A CSV of `n` seeded stations with a population-like column spread over 1000x.
