@@ -82,9 +82,13 @@ mod clip;
 pub mod components;
 pub mod diagram;
 pub mod fit;
+#[cfg(feature = "fuzz")]
+mod fuzz;
 mod hilbert;
 mod hull;
 pub mod locate;
+#[cfg(any(test, feature = "fuzz"))]
+mod oracle;
 mod parallel;
 mod planes;
 mod predicates;
@@ -212,6 +216,10 @@ pub mod internal {
     pub fn build(prepared: Prepared, method: Method) -> Diagram {
         crate::diagram_of_planes(prepared.0, method)
     }
+
+    /// The fuzz targets, for the stable harness `examples/fuzz` (feature `fuzz`).
+    #[cfg(feature = "fuzz")]
+    pub use crate::fuzz::{Target, TARGETS};
 
     /// How many times, on this thread so far, each predicate's exact stage ran.
     pub fn exact_fallbacks() -> [u64; 4] {

@@ -1,8 +1,8 @@
 //! Property tests (proptest, with shrinking) on adversarial families of caps: coarse grids,
 //! duplicates and near-duplicates, cocircular and great-circle sets, tiny clusters, radius 0
 //! and radii next to 90 degrees, raw f64 bit patterns. Each property is checked against an
-//! oracle that does not use the code under test: the other construction method and
-//! `validate`, brute force over all rows, an all-pairs union-find, Monte Carlo area, and
+//! oracle that does not use the code under test: the other construction method, `validate`
+//! and the exact certificate (`Diagram::certify`), brute force over all rows (`oracle`), an all-pairs union-find, Monte Carlo area, and
 //! exact symmetries of the input.
 //!
 //! `SLVD_PROPTEST_CASES` sets the number of cases per property (default 24, which keeps the
@@ -13,7 +13,7 @@ use crate::cap::{Cap, RadiusUnit};
 use crate::components::components;
 use crate::diagram::{compare, Diagram, Method};
 use crate::locate::Locator;
-use crate::predicates::{caps_meet, compare_proximity, direction_in_cap, same_direction, Sign};
+use crate::oracle::{self, partition};
 use crate::union::{cap_contributions, union_boundary};
 use proptest::prelude::*;
 use proptest::test_runner::Config;
@@ -153,48 +153,24 @@ fn probes(d: &Diagram, caps: &[Cap], seed: u64) -> Vec<[f64; 3]> {
     out
 }
 
-/// Brute force: whether `u` is in some cap (see [`Cap`] for the model).
-fn brute_in_union(caps: &[Cap], u: &[f64; 3]) -> bool {
-    let u = crate::cap::scale_to_unit_range(*u).expect("non-zero probe");
-    caps.iter().any(|c| {
-        if c.is_point() {
-            same_direction(&c.direction(), &u)
-        } else {
-            direction_in_cap(&u, &c.plane()) != Sign::Negative
-        }
-    })
-}
-
-/// Brute force: whether two caps meet (see [`Cap`]).
-fn brute_meet(a: &Cap, b: &Cap) -> bool {
-    match (a.is_point(), b.is_point()) {
-        (true, true) => same_direction(&a.direction(), &b.direction()),
-        (true, false) => direction_in_cap(&a.direction(), &b.plane()) != Sign::Negative,
-        (false, true) => direction_in_cap(&b.direction(), &a.plane()) != Sign::Negative,
-        (false, false) => caps_meet(&a.plane(), &b.plane()),
-    }
-}
-
-/// The components as a partition: for each row, the smallest row in its part.
-fn partition(labels: &[u32]) -> Vec<usize> {
-    labels
-        .iter()
-        .map(|l| labels.iter().position(|m| m == l).expect("own label"))
-        .collect()
-}
-
 proptest! {
     #![proptest_config(config())]
 
-    /// Clip and hull agree combinatorially, and both diagrams validate.
+    /// Clip and hull agree combinatorially, both diagrams validate, and the exact certificate
+    /// (which shares nothing with the construction) proves each of them the diagram of the
+    /// caps.
     #[test]
-    fn methods_agree_and_validate(specs in caps()) {
+    fn methods_agree_validate_and_are_certified(specs in caps()) {
         let caps = build(&specs);
         let clip = diagram(&caps, Method::Clip);
         let hull = diagram(&caps, Method::Hull);
         prop_assert!(compare(&clip, &hull).is_empty(), "{:?}", compare(&clip, &hull));
         prop_assert!(clip.validate().is_ok(), "{:?}", clip.validate());
         prop_assert!(hull.validate().is_ok(), "{:?}", hull.validate());
+        for d in [&clip, &hull] {
+            let certificate = d.certify(&caps);
+            prop_assert!(certificate.is_certified(), "{:?}", certificate.violations());
+        }
     }
 
     /// The located owner has the largest proximity of all rows; membership and components
@@ -205,24 +181,10 @@ proptest! {
         let d = diagram(&caps, Method::Clip);
         let locator = Locator::new(&d);
         for u in probes(&d, &caps, seed) {
-            let q = crate::cap::scale_to_unit_range(u).expect("non-zero probe");
-            let owner = d.plane(locator.locate(u));
-            for k in 0..d.len() as u32 {
-                prop_assert_ne!(compare_proximity(&q, d.plane(k), owner), Sign::Positive);
-            }
-            prop_assert_eq!(locator.in_union(u), brute_in_union(&caps, &u), "{:?}", u);
+            prop_assert!(oracle::owns(&d, &u, locator.locate(u)), "{:?}", u);
+            prop_assert_eq!(locator.in_union(u), oracle::in_union(&caps, &u), "{:?}", u);
         }
-        let n = caps.len();
-        let mut label: Vec<u32> = (0..n as u32).collect();
-        for i in 0..n {
-            for j in 0..i {
-                if brute_meet(&caps[i], &caps[j]) {
-                    let (from, to) = (label[i], label[j]);
-                    label.iter_mut().filter(|l| **l == from).for_each(|l| *l = to);
-                }
-            }
-        }
-        prop_assert_eq!(partition(&components(&d).component), partition(&label));
+        prop_assert_eq!(partition(&components(&d).component), oracle::component_partition(&caps));
     }
 
     /// The union's area against a seeded Monte Carlo estimate (20,000 samples: a standard
@@ -248,7 +210,7 @@ proptest! {
             let z = (crate::planes::splitmix64(&mut state) >> 11) as f64 / 2f64.powi(52) - 1.0;
             let phi = (crate::planes::splitmix64(&mut state) >> 11) as f64 / 2f64.powi(53) * 2.0 * PI;
             let s = (1.0 - z * z).max(0.0).sqrt();
-            hits += usize::from(brute_in_union(&caps, &[s * phi.cos(), s * phi.sin(), z]));
+            hits += usize::from(oracle::in_union(&caps, &[s * phi.cos(), s * phi.sin(), z]));
         }
         let estimate = 4.0 * PI * hits as f64 / samples as f64;
         prop_assert!((estimate - area).abs() < 0.23, "area {} vs sampled {}", area, estimate);
@@ -263,7 +225,9 @@ proptest! {
         let n = caps.len();
         // A rotation of the rows: row k of the new input is row (k + shift) % n.
         let rotated: Vec<Spec> = (0..n).map(|k| specs[(k + shift) % n]).collect();
-        let r = diagram(&build(&rotated), Method::Hull);
+        let rotated = build(&rotated);
+        let r = diagram(&rotated, Method::Hull);
+        prop_assert!(r.certify(&rotated).is_certified(), "{:?}", r.certify(&rotated).violations());
         let old = |k: u32| ((k as usize + shift) % n) as u32;
         let mut mapped: Vec<[u32; 2]> = r
             .delaunay()
@@ -288,7 +252,9 @@ proptest! {
             .iter()
             .map(|&(c, r)| ([0, 1, 2].map(|k| flip(k) * c[p[k]]), r))
             .collect();
-        let s = diagram(&build(&image), Method::Clip);
+        let image = build(&image);
+        let s = diagram(&image, Method::Clip);
+        prop_assert!(s.certify(&image).is_certified(), "{:?}", s.certify(&image).violations());
         // An odd permutation or an odd number of flips is a reflection: it reverses every
         // cell's cycle, so only the cycle-free parts are compared then.
         let odd_permutation = matches!(axes, 1 | 2 | 5);

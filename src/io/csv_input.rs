@@ -611,6 +611,16 @@ impl<'a> Records<'a> {
     }
 }
 
+/// How a message names field `k` (0-based) of a header: by its name, or by its position
+/// when the header leaves it blank or has no such field.
+fn column_label(names: &[String], k: usize) -> String {
+    match names.get(k) {
+        Some(name) if !name.trim().is_empty() => name.clone(),
+        Some(_) => format!("{} (unnamed)", k + 1),
+        None => format!("{}", k + 1),
+    }
+}
+
 /// Read every data row of `input`, calling `each` with the resolved layout and the row.
 fn for_each_row<R: Read>(
     mut input: R,
@@ -644,7 +654,7 @@ fn for_each_row<R: Read>(
             return Err(InputError::Malformed {
                 row: None,
                 line: header_line,
-                column: name.clone(),
+                column: column_label(&names, k),
                 message: format!(
                     "the header names this column twice (fields {} and {}): which one is meant?",
                     first + 1,
@@ -659,11 +669,7 @@ fn for_each_row<R: Read>(
         let more = records.next().map_err(|e| InputError::Malformed {
             row: Some(row),
             line: e.line,
-            column: layout
-                .names
-                .get(e.field)
-                .cloned()
-                .unwrap_or_else(|| format!("{}", e.field + 1)),
+            column: column_label(&layout.names, e.field),
             message: e.message,
         })?;
         if !more {
@@ -846,6 +852,25 @@ mod tests {
                 problem,
             }) => (row, line, column, problem),
             other => panic!("expected a row error, got {other:?}"),
+        }
+    }
+
+    /// A syntax error in a column the header leaves unnamed names it by its position (found
+    /// by the fuzz harness: the message said "column : ...").
+    #[test]
+    fn unnamed_columns_are_named_by_position() {
+        for (text, expected) in [
+            ("lon,lat,,radius\n0,0,\"x,1\n", "3 (unnamed)"),
+            ("lon,lat, ,radius\n0,0,a\"b,1\n", "3 (unnamed)"),
+            (";\n", "2 (unnamed)"),
+            ("lon,lat,radius\n0,0,1,\"\n", "4"),
+        ] {
+            match caps(text) {
+                Err(InputError::Malformed { column, .. }) => {
+                    assert_eq!(column, expected, "{text:?}")
+                }
+                other => panic!("{text:?}: expected a syntax error, got {other:?}"),
+            }
         }
     }
 
