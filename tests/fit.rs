@@ -10,7 +10,7 @@ use rand::Rng;
 use runner::slvd_with_input as slvd;
 use spherical_laguerre::fit::RelaxOptions;
 use spherical_laguerre::{
-    diagram, fit_radii, relax, Cap, Fit, FitError, FitOptions, Method, RadiusUnit,
+    diagram, fit_radii, relax, Cap, FitError, FitOptions, Method, RadiusUnit,
 };
 use std::f64::consts::PI;
 
@@ -119,24 +119,27 @@ fn floors(caps: &[Cap], d: &spherical_laguerre::Diagram, targets: &[f64]) -> Vec
         .collect()
 }
 
-/// Fit at the default tolerance 1e-9 and check every cell against the diagram of the reported
-/// caps, built again: within 1e-9 relative, or, where the f64 weights are too coarse for that
-/// (next to the closest centre pairs, or for cells far smaller than their neighbours), within
-/// the precision floor and still within 1e-8. Returns the fit and the cells that needed the
-/// floor.
-fn within_tolerance_or_floor(centres: &[[f64; 3]], targets: &[f64]) -> (Fit, usize) {
-    let fit = match fit_radii(centres, targets, &FitOptions::default()) {
+#[test]
+fn uniform_centres_targets_spread_100x() {
+    // At the default tolerance: every cell within 1e-9 relative, or, where the closest centre
+    // pairs make the f64 weights too coarse for that, within the precision floor; such cells
+    // are few and still within 1e-8.
+    let n = 20000;
+    let (centres, targets) = (uniform(2, n), spread_targets(3, n, 100.0));
+    let options = FitOptions::default();
+    let fit = match fit_radii(&centres, &targets, &options) {
         Ok(fit) => fit,
         Err(FitError::NotConverged { best }) => *best,
         Err(e) => panic!("{e}"),
     };
+    assert!(fit.iterations <= 15, "{} steps", fit.iterations);
     let caps: Vec<Cap> = centres
         .iter()
         .zip(&fit.radii)
         .map(|(&c, &r)| Cap::from_vector(c, r, RadiusUnit::Radians).unwrap())
         .collect();
     let d = diagram(&caps, Method::Hull).unwrap();
-    let floor = floors(&caps, &d, targets);
+    let floor = floors(&caps, &d, &targets);
     let mut above = 0;
     for (i, &floor) in floor.iter().enumerate() {
         let area = d.cell(i as u32).map_or(0.0, |c| c.area);
@@ -153,14 +156,6 @@ fn within_tolerance_or_floor(centres: &[[f64; 3]], targets: &[f64]) -> (Fit, usi
             );
         }
     }
-    (fit, above)
-}
-
-#[test]
-fn uniform_centres_targets_spread_100x() {
-    let n = 20000;
-    let (fit, above) = within_tolerance_or_floor(&uniform(2, n), &spread_targets(3, n, 100.0));
-    assert!(fit.iterations <= 15, "{} steps", fit.iterations);
     assert!(above <= n / 1000, "{above} cells above 1e-9");
 }
 
@@ -201,9 +196,13 @@ fn cells_close_to_empty_during_the_iteration() {
     for t in targets.iter_mut().step_by(97) {
         *t = 1e-6;
     }
-    // The millionfold smaller cells settle to a few 1e-17 sr, within their floor.
-    let (fit, _) = within_tolerance_or_floor(&uniform(10, n), &targets);
-    assert!(fit.iterations > 3);
+    // The millionfold smaller cells settle to about 2e-9 relative (a few 1e-17 sr).
+    let options = FitOptions {
+        tolerance: 1e-8,
+        ..FitOptions::default()
+    };
+    let steps = converged(&uniform(10, n), &targets, &options);
+    assert!(steps > 3);
 }
 
 #[test]
