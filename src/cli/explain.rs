@@ -10,17 +10,49 @@
 
 use super::{construct, print, Failure};
 use spherical_laguerre::io::CapTable;
-use spherical_laguerre::predicates::{orient3_minors_vanish, orient4, Row, Sign};
+use spherical_laguerre::render::{self, polytope_vertex};
 use spherical_laguerre::vector::dual_point;
 use spherical_laguerre::{Diagram, Method};
 use std::collections::HashMap;
 use std::fmt::Write;
+use std::path::Path;
 use std::process::ExitCode;
 
 /// The largest input `explain` accepts: its output is meant to be read.
 const MAX_CAPS: usize = 200;
 
-pub(crate) fn run(table: &CapTable) -> Result<ExitCode, Failure> {
+/// Width of the picture of `--picture`, in pixels.
+const PICTURE_WIDTH: u32 = 1800;
+
+/// The file format of `--picture OUT`, chosen by its extension.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PictureKind {
+    Svg,
+    Png,
+}
+
+impl PictureKind {
+    /// The format `path` asks for: `.svg` or `.png` (any case), else a usage error.
+    pub(crate) fn of(path: &Path) -> Result<PictureKind, Failure> {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("svg") => Ok(PictureKind::Svg),
+            Some("png") => Ok(PictureKind::Png),
+            _ => Err(Failure::Usage(format!(
+                "--picture {}: name the picture with a .svg or .png extension",
+                path.display()
+            ))),
+        }
+    }
+}
+
+pub(crate) fn run(
+    table: &CapTable,
+    picture: Option<(&Path, PictureKind)>,
+) -> Result<ExitCode, Failure> {
     if table.caps.len() > MAX_CAPS {
         return Err(Failure::Usage(format!(
             "explain is meant for small inputs (at most {MAX_CAPS} caps, this one has {}); \
@@ -30,8 +62,37 @@ pub(crate) fn run(table: &CapTable) -> Result<ExitCode, Failure> {
     }
     let (clip, _, _) = construct(&table.caps, Method::Clip);
     let (hull, _, _) = construct(&table.caps, Method::Hull);
+    if let Some((path, kind)) = picture {
+        let svg = render::polytopes_svg(&clip, &hull, PICTURE_WIDTH);
+        let bytes = match kind {
+            PictureKind::Svg => svg.into_bytes(),
+            PictureKind::Png => {
+                render::png(&svg).map_err(|e| Failure::Usage(format!("cannot draw: {e}")))?
+            }
+        };
+        write_whole(path, &bytes)?;
+    }
     print(&explain(&clip, &hull))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Write `bytes` to `path` through a temporary file beside it, renamed into place, so that
+/// a failure leaves no partial file.
+fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let failure = |error| Failure::Write {
+        file: path.display().to_string(),
+        error,
+    };
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(format!(".{}.tmp", std::process::id()));
+    let temporary = path.with_file_name(name);
+    let written =
+        std::fs::write(&temporary, bytes).and_then(|()| std::fs::rename(&temporary, path));
+    if let Err(error) = written {
+        let _ = std::fs::remove_file(&temporary);
+        return Err(failure(error));
+    }
+    Ok(())
 }
 
 /// A vector with six decimals and a sign, with no negative zero (stable output).
@@ -67,42 +128,6 @@ fn side_by_side(out: &mut String, title: &str, rows: &[(String, String)]) {
         let pad = width - left.chars().count();
         let _ = writeln!(out, "  {left}{:pad$}  <->  {right}", "");
     }
-}
-
-/// Where the vertex of I(G) on the planes `caps` (the cells around the Voronoi vertex `u`)
-/// lies: `Some(x)` with `x = u / L(u)`, or `None` when I(G) is unbounded in direction `u`.
-///
-/// Exact: with three caps `a, b, c` of the vertex whose dual points are not collinear, the
-/// vertex is finite iff the origin lies strictly on the inner side of the hull facet through
-/// `P_a*, P_b*, P_c*`, that is iff `orient4(a, b, c, origin)` and `orient4(a, b, c, (u, 0))`
-/// have opposite signs (the rounded normal `u` points outward, within a few ulps of the exact
-/// one, so the second sign gives the orientation of the triple).
-fn polytope_vertex(diagram: &Diagram, caps: &[u32], u: [f64; 3]) -> Option<[f64; 3]> {
-    let h = |i: u32| *diagram.plane(i);
-    let origin: Row = [0.0, 0.0, 0.0, 1.0];
-    let outward: Row = [u[0], u[1], u[2], 0.0];
-    for (k, &a) in caps.iter().enumerate() {
-        for (l, &b) in caps.iter().enumerate().skip(k + 1) {
-            for &c in &caps[l + 1..] {
-                let (ha, hb, hc) = (h(a), h(b), h(c));
-                if orient3_minors_vanish(&ha, &hb, &hc) {
-                    continue;
-                }
-                let side = orient4(&ha, &hb, &hc, &origin);
-                let orientation = orient4(&ha, &hb, &hc, &outward);
-                if side.times(orientation) != Sign::Negative {
-                    return None;
-                }
-                let proximity = dual_point(&ha)
-                    .iter()
-                    .zip(u)
-                    .map(|(p, x)| p * x)
-                    .sum::<f64>();
-                return Some(u.map(|x| x / proximity));
-            }
-        }
-    }
-    None
 }
 
 /// The text of `slvd explain` for the two diagrams of one input.

@@ -95,6 +95,10 @@ enum Command {
     Explain {
         #[command(flatten)]
         input: InputArgs,
+        /// Also draw I(G), the sphere with the diagram and C(G*) side by side, with matching
+        /// labels, to this file (`.svg` or `.png`).
+        #[arg(long, value_name = "OUT")]
+        picture: Option<PathBuf>,
     },
     /// Locate query points: CSV `cell,inside`, one row per point (the owning generator, and
     /// whether the point lies in the union of the caps).
@@ -376,9 +380,13 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             let table = input.read()?;
             check::run(&input.input, &table)
         }
-        Command::Explain { input } => {
+        Command::Explain { input, picture } => {
+            let kind = picture
+                .as_deref()
+                .map(explain::PictureKind::of)
+                .transpose()?;
             let table = input.read()?;
-            explain::run(&table)
+            explain::run(&table, picture.as_deref().zip(kind))
         }
         Command::Locate {
             input,

@@ -6,6 +6,8 @@
 pub(crate) mod outline;
 mod picture;
 pub(crate) mod planar;
+mod polytopes;
 pub(crate) mod project;
 
 pub use picture::{png, svg, Layers, Picture, View};
+pub use polytopes::{polytope_vertex, polytopes_svg};

@@ -15,14 +15,14 @@ use crate::Diagram;
 use std::fmt::Write;
 
 /// Okabe–Ito colours, without black.
-const PALETTE: [&str; 7] = [
+pub(crate) const PALETTE: [&str; 7] = [
     "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7",
 ];
 const CIRCLE: &str = "#0072B2";
 const DELAUNAY: &str = "#D55E00";
 /// Largest turn between points of a circle in a picture (2 degrees: smooth at any size).
 const CIRCLE_STEP: f64 = 2.0 * std::f64::consts::PI / 180.0;
-const FONT: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
+pub(crate) const FONT: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
 
 /// Which picture to draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,6 +76,9 @@ pub struct Picture {
     pub title: Option<String>,
 }
 
+/// The radial gradient `url(#sphere)` that shades a sphere's disc.
+pub(crate) const SPHERE_SHADING: &str = r##"<defs><radialGradient id="sphere" cx="0.4" cy="0.35" r="0.7"><stop offset="0" stop-color="#ffffff"/><stop offset="1" stop-color="#d9dee4"/></radialGradient></defs>"##;
+
 /// Everything drawn, on the sphere, computed once for all views of a picture.
 struct Scene<'a> {
     cells: Vec<(Region<'a>, &'static str)>,
@@ -87,7 +90,7 @@ struct Scene<'a> {
 }
 
 /// A colour per cell: the first palette entry no already coloured neighbour has.
-fn colours(diagram: &Diagram) -> Vec<usize> {
+pub(crate) fn colours(diagram: &Diagram) -> Vec<usize> {
     let n = diagram.len();
     let mut colour = vec![usize::MAX; n];
     for i in 0..n as u32 {
@@ -348,7 +351,7 @@ fn rim(svg: &mut String, disc: &Disc) {
     );
 }
 
-fn lon_lat_of(u: [f64; 3]) -> (f64, f64) {
+pub(crate) fn lon_lat_of(u: [f64; 3]) -> (f64, f64) {
     (
         u[1].atan2(u[0]).to_degrees(),
         u[2].atan2(u[0].hypot(u[1])).to_degrees(),
@@ -413,7 +416,7 @@ fn mean_direction(diagram: &Diagram) -> [f64; 3] {
 }
 
 /// A view from `towards` with the north pole up (the x axis up when looking along the pole).
-fn view_from(towards: [f64; 3]) -> Orthographic {
+pub(crate) fn view_from(towards: [f64; 3]) -> Orthographic {
     let north = if towards[2].abs() > 0.999 {
         [1.0, 0.0, 0.0]
     } else {
@@ -430,6 +433,29 @@ fn turned(u: [f64; 3], angle: f64) -> [f64; 3] {
     } else {
         [c * u[0] - s * u[1], s * u[0] + c * u[1], u[2]]
     }
+}
+
+/// Draw the hemisphere of `diagram` facing the viewer of `view` with `layers`, as a shaded
+/// disc of `radius` at `centre` on the page (the document must hold [`SPHERE_SHADING`]).
+pub(crate) fn sphere_view(
+    svg: &mut String,
+    diagram: &Diagram,
+    layers: Layers,
+    view: Orthographic,
+    centre: P2,
+    radius: f64,
+    stroke: f64,
+) {
+    let locator = Locator::new(diagram);
+    let scene = Scene::new(diagram, layers, &locator);
+    let disc = Disc {
+        view,
+        centre,
+        radius,
+    };
+    sphere_disc(svg, &disc);
+    draw(svg, &scene, &disc, stroke);
+    rim(svg, &disc);
 }
 
 /// The SVG document of `picture` for `diagram`.
@@ -451,10 +477,7 @@ pub fn svg(diagram: &Diagram, picture: &Picture) -> String {
         svg,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}">"#
     );
-    let _ = writeln!(
-        svg,
-        r##"<defs><radialGradient id="sphere" cx="0.4" cy="0.35" r="0.7"><stop offset="0" stop-color="#ffffff"/><stop offset="1" stop-color="#d9dee4"/></radialGradient></defs>"##
-    );
+    let _ = writeln!(svg, "{SPHERE_SHADING}");
     let _ = writeln!(
         svg,
         r##"<rect width="{width:.0}" height="{height:.0}" fill="#ffffff"/>"##

@@ -262,6 +262,7 @@ impl LonLat {
 
 /// The orthographic view of the hemisphere facing `towards`, `up` pointing up: map points
 /// are `(u . right, u . up)` in the unit disc, and the map edge is the horizon.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Orthographic {
     right: [f64; 3],
     up: [f64; 3],
@@ -275,6 +276,11 @@ impl Orthographic {
             .unwrap_or_else(|| super::outline::perpendicular(towards));
         let up = crate::vector::cross(towards, right);
         Orthographic { right, up, towards }
+    }
+
+    /// The direction the view looks from (the centre of the visible hemisphere).
+    pub(crate) fn towards(&self) -> [f64; 3] {
+        self.towards
     }
 
     /// The map point of `u`, and whether `u` is on the visible side.
