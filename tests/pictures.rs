@@ -1,6 +1,7 @@
 //! `slvd diagram --format svg|png` and `slvd demo`, through the binary: the SVG parses, the
 //! PNG decodes to the requested width with the cells' colours where the sphere is and white
-//! outside it, and the demo writes every file it reports.
+//! outside it, and the demo writes every file it reports; `slvd explain --picture` draws its
+//! three panels with the labels the text lists, and refuses other extensions.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -130,5 +131,190 @@ fn demo_writes_what_it_reports() {
         .filter(|f| f["properties"]["kind"] == "cell" && f["properties"]["name"].is_string())
         .count();
     assert_eq!(named, 926);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Five caps of 60 degrees (an octahedron without its south vertex) and a small cap whose
+/// dual point lies inside their hull: cap 5's cell is empty.
+const SIX_CAPS: &str = "lon,lat,radius\n0,0,60\n90,0,60\n180,0,60\n270,0,60\n0,90,60\n45,35,5\n";
+
+fn six_caps(dir: &std::path::Path) -> PathBuf {
+    let path = dir.join("six.csv");
+    std::fs::write(&path, SIX_CAPS).unwrap();
+    path
+}
+
+/// The `text` of a `<text>` element, as the picture writes it.
+fn has_label(svg: &str, text: &str) -> bool {
+    svg.contains(&format!(">{text}</text>"))
+}
+
+#[test]
+fn explain_picture_svg_has_three_panels_and_every_label() {
+    let dir = scratch("explain-svg");
+    let input = six_caps(&dir);
+    let input = input.to_str().unwrap();
+    let picture = dir.join("six.svg");
+    let plain = slvd(&["-q", "explain", input]);
+    assert!(plain.status.success());
+    let out = slvd(&[
+        "-q",
+        "explain",
+        input,
+        "--picture",
+        picture.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The text is the same with and without the picture.
+    assert_eq!(out.stdout, plain.stdout);
+    let text = String::from_utf8(plain.stdout).unwrap();
+    let svg = std::fs::read_to_string(&picture).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+    let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default());
+    assert!(tree.is_ok(), "{:?}", tree.err());
+    for panel in [
+        "I(G) = {x",
+        "the Laguerre Voronoi diagram",
+        "C(G*) = hull of",
+    ] {
+        assert!(svg.contains(panel), "{panel}");
+    }
+    // Every cap, vertex and edge the text lists is labelled in the picture.
+    for i in 0..6 {
+        assert!(has_label(&svg, &i.to_string()), "cap {i}");
+    }
+    let vertices: Vec<(&str, bool)> = text
+        .lines()
+        .filter_map(|l| {
+            let (v, rest) = l.trim_start().split_once(" on planes")?;
+            v.starts_with('v')
+                .then_some((v, rest.contains("at infinity")))
+        })
+        .collect();
+    assert!(vertices.len() >= 4, "{text}");
+    assert!(vertices.iter().any(|v| v.1), "I(G) is unbounded: {text}");
+    for (v, infinite) in &vertices {
+        // A hull facet, and a vertex of I(G) unless it is at infinity (the sphere shows only
+        // its front hemisphere).
+        let count = svg.matches(&format!(">{v}</text>")).count();
+        assert!(count >= if *infinite { 1 } else { 2 }, "{v}: {count}");
+    }
+    let edges: Vec<String> = text
+        .lines()
+        .filter_map(|l| l.trim_start().strip_prefix("edge on planes "))
+        .map(|rest| {
+            let mut caps = rest.split_whitespace();
+            format!("{}|{}", caps.next().unwrap(), caps.next().unwrap())
+        })
+        .collect();
+    assert!(edges.len() >= 6, "{text}");
+    for e in &edges {
+        assert!(has_label(&svg, e), "edge {e}");
+    }
+    // Cap 5 has an empty cell: its dual point is drawn as an interior ring, in its own colour.
+    assert!(text.contains("plane of cap 5 cuts nothing"), "{text}");
+    assert!(svg.contains(r##"fill="#D55E00" stroke="#ffffff""##));
+    assert!(svg.contains("caps with empty cells (5)"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn explain_picture_png_draws_in_all_three_thirds() {
+    let dir = scratch("explain-png");
+    let input = six_caps(&dir);
+    let picture = dir.join("six.PNG");
+    let out = slvd(&[
+        "-q",
+        "explain",
+        input.to_str().unwrap(),
+        "--picture",
+        picture.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Faces of I(G)"));
+    let pixmap = resvg::tiny_skia::Pixmap::load_png(&picture).unwrap();
+    let (w, h) = (pixmap.width(), pixmap.height());
+    assert!(w >= 900 && h > w / 3);
+    // Below the titles and above the caption, each third has drawing on it.
+    for third in 0..3 {
+        let mut inked = 0;
+        for y in h / 8..h * 3 / 4 {
+            for x in third * w / 3 + 4..(third + 1) * w / 3 - 4 {
+                let p = pixmap.pixel(x, y).unwrap();
+                if p.red() < 235 || p.green() < 235 || p.blue() < 235 {
+                    inked += 1;
+                }
+            }
+        }
+        assert!(inked > 2000, "third {third}: {inked} pixels");
+    }
+    // No temporary file is left beside the picture.
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert_eq!(left.len(), 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn explain_picture_needs_svg_or_png_and_writes_nothing_else() {
+    let dir = scratch("explain-bad");
+    let input = six_caps(&dir);
+    for name in ["six.pdf", "six", "six.svg.txt"] {
+        let picture = dir.join(name);
+        let out = slvd(&[
+            "explain",
+            input.to_str().unwrap(),
+            "--picture",
+            picture.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        assert!(out.stdout.is_empty(), "{name}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--picture"));
+        assert!(!picture.exists(), "{name}");
+    }
+    // A folder that does not exist: exit 2 and no file.
+    let missing = dir.join("no-such-folder").join("six.svg");
+    let out = slvd(&[
+        "explain",
+        input.to_str().unwrap(),
+        "--picture",
+        missing.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!missing.parent().unwrap().exists());
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert_eq!(left.len(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn explain_picture_of_many_caps_has_no_labels_and_says_so() {
+    let dir = scratch("explain-many");
+    let picture = dir.join("cities.svg");
+    let out = slvd(&[
+        "-q",
+        "explain",
+        CITIES,
+        "--radius-unit",
+        "km",
+        "--picture",
+        picture.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(&picture).unwrap();
+    assert!(svg.contains("No labels: 40 caps"), "caption");
+    assert!(!has_label(&svg, "v0") && !has_label(&svg, "0"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
