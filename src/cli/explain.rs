@@ -7,6 +7,8 @@
 //! cap i with the hull vertex `P_i*`, and a cap whose plane cuts nothing from I(G) (an empty
 //! cell) with a dual point inside or on the hull. The left column comes from the clip
 //! diagram, the right one from the hull diagram; pairs are matched by their sets of caps.
+//! `--picture OUT` also draws the two polytopes and the sphere between them
+//! ([`render::polytopes_svg`]), as SVG or PNG by the extension of `OUT`.
 
 use super::{construct, print, Failure};
 use spherical_laguerre::io::CapTable;
