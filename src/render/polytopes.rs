@@ -119,6 +119,9 @@ struct Panel<'v> {
     /// Pixels per unit.
     scale: f64,
     font: f64,
+    /// Labels farther than this from `centre` on the page are left out (they would fall
+    /// into the next panel).
+    limit: f64,
 }
 
 impl Panel<'_> {
@@ -140,6 +143,9 @@ impl Panel<'_> {
         let (mut x, mut y) = (at[0], at[1]);
         let (dx, dy) = (x - self.centre[0], y - self.centre[1]);
         let r = dx.hypot(dy);
+        if r > self.limit {
+            return;
+        }
         if push > 0.0 && r > 0.0 {
             x += push * dx / r;
             y += push * dy / r;
@@ -581,6 +587,7 @@ impl<'a> Teaching<'a> {
             centre,
             scale: radius,
             font,
+            limit: radius + 1.5 * font,
         };
         let mut dots = String::new();
         for &u in clip.vertices() {
@@ -762,19 +769,28 @@ pub fn polytopes_svg(clip: &Diagram, hull: &Diagram, width: u32) -> String {
     let near = teaching.polytope_vertices();
     let farthest = near.iter().flatten().map(|&x| norm(x)).fold(0.0, f64::max);
     let (edges, unbounded) = teaching.polytope_edges(&near, (1.6 * farthest).clamp(1.5, FAR));
-    let reach = extent(
+    let mut reach = extent(
         &teaching.view,
         near.iter()
             .flatten()
             .copied()
             .chain(edges.iter().flat_map(|e| e.ends)),
-        0.5,
+        0.0,
     );
+    if reach == 0.0 {
+        // No edge is drawn (one or two cells): fit the faces' labels instead.
+        let faces = clip
+            .cells()
+            .filter_map(|(i, cell)| teaching.face_point(i, cell.vertices, &near));
+        reach = extent(&teaching.view, faces, 0.5);
+    }
+    let limit = radius + 1.5 * font;
     let left = Panel {
         view: &teaching.view,
         centre: middle(0),
         scale: radius / reach,
         font,
+        limit,
     };
     teaching.polytope(&mut svg, &left, stroke_width, &near, &edges);
 
@@ -791,6 +807,7 @@ pub fn polytopes_svg(clip: &Diagram, hull: &Diagram, width: u32) -> String {
         centre: middle(2),
         scale: radius / reach,
         font,
+        limit,
     };
     let interior = teaching.hull(&mut svg, &right, stroke_width);
 
