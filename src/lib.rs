@@ -67,6 +67,9 @@
 //! - `cli` (default): the `slvd` command line and its dependencies (clap, csv, serde_json).
 //!   A library user can depend on the crate with `default-features = false`.
 //! - `serde`: `Serialize` for [`Method`], [`Arc`] and [`Components`] (enabled by `cli`).
+//! - `geojson`: the module `geojson`, the GeoJSON output of `slvd` (cells with extra
+//!   properties, the union, its components) for any writer; it adds serde_json only
+//!   (enabled by `cli`).
 //!
 //! The mathematics the code relies on (error bounds, degenerate cases, the proofs behind the
 //! queries, the area formulas) is written up in the repository's `papers/` folder.
@@ -82,6 +85,8 @@ mod clip;
 pub mod components;
 pub mod diagram;
 pub mod fit;
+#[cfg(feature = "geojson")]
+pub mod geojson;
 mod hilbert;
 mod hull;
 pub mod locate;
@@ -91,7 +96,7 @@ mod predicates;
 mod prefetch;
 #[cfg(test)]
 mod properties;
-#[cfg(feature = "cli")]
+#[cfg(feature = "geojson")]
 mod render;
 mod tiles;
 pub mod union;

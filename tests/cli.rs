@@ -525,8 +525,11 @@ fn strict_input_errors_write_nothing() {
 }
 
 /// Run `slvd args...` on the file `name` holding `text` (its extension picks the format).
+/// Each call has a file of its own, so that tests running in parallel do not share one.
 fn on_file(name: &str, text: &str, args: &[&str]) -> Output {
-    let path = std::env::temp_dir().join(format!("slvd-cli-{}-{name}", std::process::id()));
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!("slvd-cli-{}-{call}-{name}", std::process::id()));
     std::fs::write(&path, text).unwrap();
     let mut all: Vec<&str> = args.to_vec();
     let path_text = path.to_str().unwrap().to_string();

@@ -1,11 +1,14 @@
 //! Pictures of a diagram (SVG, and PNG rasterised by resvg) and the map geometry they share
 //! with the GeoJSON output: outlines on the sphere ([`outline`]), their projections
 //! ([`project`]: longitude/latitude and orthographic) and the planar polygons these give
-//! ([`planar`]).
+//! ([`planar`]). The map geometry is compiled with the feature `geojson`, the pictures with
+//! `cli`.
 
 pub(crate) mod outline;
+#[cfg(feature = "cli")]
 mod picture;
 pub(crate) mod planar;
 pub(crate) mod project;
 
+#[cfg(feature = "cli")]
 pub use picture::{png, svg, Layers, Picture, View};

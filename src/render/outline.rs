@@ -209,6 +209,7 @@ pub(crate) fn union_rings<'l>(
 
 /// The circle of a cap (its plane row) as a closed path (first point repeated at the end),
 /// at most `step` radians of turn between points.
+#[cfg(feature = "cli")]
 pub(crate) fn circle_path(row: &Row, step: f64) -> Vec<[f64; 3]> {
     let mut ring = full_circle(row, step);
     ring.push(ring[0]);
@@ -226,6 +227,7 @@ pub(crate) fn geodesic_path(a: [f64; 3], b: [f64; 3]) -> Vec<[f64; 3]> {
 }
 
 /// The Voronoi edges of the diagram as paths along their great circles.
+#[cfg(feature = "cli")]
 pub(crate) fn edge_paths(diagram: &Diagram) -> Vec<Vec<[f64; 3]>> {
     let vertices = diagram.vertices();
     diagram

@@ -11,6 +11,7 @@
 use super::outline::Region;
 use super::planar::{self, walk_corners, Edge, Pieces, Polygon, P2};
 use crate::cap::normalise;
+#[cfg(feature = "cli")]
 use crate::vector::dot;
 
 /// Largest difference of longitude, in degrees, between consecutive points of a lon/lat map.
@@ -262,12 +263,14 @@ impl LonLat {
 
 /// The orthographic view of the hemisphere facing `towards`, `up` pointing up: map points
 /// are `(u . right, u . up)` in the unit disc, and the map edge is the horizon.
+#[cfg(feature = "cli")]
 pub(crate) struct Orthographic {
     right: [f64; 3],
     up: [f64; 3],
     towards: [f64; 3],
 }
 
+#[cfg(feature = "cli")]
 impl Orthographic {
     /// The view from direction `towards` (unit), with `north` (unit, not parallel) up.
     pub(crate) fn new(towards: [f64; 3], north: [f64; 3]) -> Orthographic {
@@ -352,6 +355,7 @@ impl Orthographic {
 }
 
 /// Points of the horizon between two angles, at most one degree apart.
+#[cfg(feature = "cli")]
 impl Edge for Orthographic {
     fn param(&self, [x, y]: P2) -> f64 {
         y.atan2(x).rem_euclid(std::f64::consts::TAU)
@@ -428,6 +432,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "cli")]
     fn the_hidden_side_of_a_cap_is_cut_at_the_horizon() {
         let view = Orthographic::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
         let cap = Cap::from_lon_lat(90.0, 0.0, 30.0, RadiusUnit::Degrees).unwrap();
