@@ -15,8 +15,10 @@ edges, empty cells, duplicates, point location, the union of the caps and its co
 
 from __future__ import annotations
 
+import json
+from collections.abc import Mapping, Sequence
 from functools import cached_property
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -253,7 +255,7 @@ class SphericalLaguerreVoronoi:
         center = _center(center)
         radii = _per_row(radii, len(points), "radii")
         native = _native.Diagram.from_points(points, radii, tuple(center), method)
-        self._init(native, points, radius, center)
+        self._init(native, points, radius, center, EARTH_RADIUS_KM)
 
     @classmethod
     def from_lonlat(
@@ -281,7 +283,7 @@ class SphericalLaguerreVoronoi:
         radii = _per_row(radii_km, len(lon), "radii_km")
         native = _native.Diagram.from_lon_lat(lon, lat, radii, radius, method)
         self = cls.__new__(cls)
-        self._init(native, native.centres() * radius, radius, np.zeros(3))
+        self._init(native, native.centres() * radius, radius, np.zeros(3), radius)
         return self
 
     def _init(
@@ -290,8 +292,10 @@ class SphericalLaguerreVoronoi:
         points: NDArray[np.float64],
         radius: float,
         center: NDArray[np.float64],
+        sphere_radius_km: float,
     ) -> None:
         self._native = native
+        self._sphere_radius_km = sphere_radius_km
         self.points = points
         self.radii = native.radii()
         self.radius = radius
@@ -416,6 +420,62 @@ class SphericalLaguerreVoronoi:
         """
         return self._native.centroids(self.radius, tuple(self.center))
 
+    def to_geojson(
+        self,
+        kind: str = "diagram",
+        properties: Mapping[str, Sequence[Any] | NDArray[Any]] | None = None,
+        *,
+        sphere_radius_km: float | None = None,
+        delaunay: bool = True,
+    ) -> str:
+        """The diagram, the union of the caps or its components as GeoJSON (RFC 7946), a str.
+
+        The text is the one the command line writes for the same caps
+        (``slvd diagram|union|components FILE --format geojson``), from the same code: a
+        FeatureCollection in longitude/latitude degrees, boundaries densified along great
+        circles and circles, cut at the antimeridian, outer rings counter-clockwise.
+
+        Parameters
+        ----------
+        kind : {"diagram", "union", "components"}
+            ``"diagram"``: one Polygon or MultiPolygon feature per non-empty region with
+            properties ``kind="cell"``, ``cell`` (the point's index), ``area_sr`` and
+            ``area_km2``, then (with ``delaunay``) one LineString or MultiLineString feature
+            per Delaunay edge between two cap centres, ``kind="delaunay"``,
+            ``cells=[i, j]``. ``"union"``: one feature, the union of the caps, with
+            ``area_sr``, ``area_km2`` and ``covered_fraction``. ``"components"``: one
+            MultiPolygon feature per connected component of the union, with ``component``,
+            ``caps`` (the number of points in it), ``area_sr`` and ``area_km2``.
+        properties : mapping of str to sequence, optional
+            Extra properties of the regions (``kind="diagram"`` only), as ``slvd`` carries an
+            input's other columns: ``{name: values}`` with one value per point, written on
+            that point's region before the other properties. A column of str values is
+            written as strings (as from a CSV input); other values as JSON (numbers, bools,
+            ``None`` as null, lists, dicts; numpy scalars and arrays are converted), as from
+            a GeoJSON input. A name equal to one of the properties above gets the prefix
+            ``input_``.
+        sphere_radius_km : float, optional
+            The sphere's radius for ``area_km2``, as ``--sphere-radius-km``. Default: the
+            ``sphere_radius_km`` given to :meth:`from_lonlat`, otherwise the mean Earth
+            radius :data:`EARTH_RADIUS_KM` (the command line's default).
+        delaunay : bool, optional
+            Whether ``kind="diagram"`` includes the Delaunay edges (default True, as the
+            command line does).
+
+        Coordinates come from the directions ``points[i] - center``; ``radius`` and
+        ``center`` do not change them. Raises ``ValueError`` for an unknown ``kind``, a bad
+        ``sphere_radius_km``, properties with another kind, and a property column of the
+        wrong length or with a value that has no JSON form (NaN, infinity, an arbitrary
+        object), naming the column and the row. The GIL is released while writing.
+        """
+        if sphere_radius_km is None:
+            sphere_radius_km = self._sphere_radius_km
+        sphere_radius_km = _sphere_radius(sphere_radius_km)
+        names, columns, text = _property_columns(properties, len(self))
+        return self._native.geojson(
+            kind, names, columns, text, sphere_radius_km, bool(delaunay)
+        )
+
     def certify(self) -> Certificate:
         """The exact certificate of this diagram (see :class:`Certificate`); it never raises."""
         return _certificate(self._native.certify())
@@ -448,6 +508,65 @@ def xyz_to_lonlat(xyz: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float
 def km_to_radians(km: ArrayLike, sphere_radius_km: float = EARTH_RADIUS_KM) -> NDArray[np.float64]:
     """Angular radii in radians of distances in km along a sphere of ``sphere_radius_km``."""
     return np.asarray(km, dtype=np.float64) / _sphere_radius(sphere_radius_km)
+
+
+def _json_default(value: Any) -> Any:
+    """The plain Python value of a numpy scalar or array, for ``json.dumps``."""
+    if isinstance(value, (np.generic, np.ndarray)):
+        return value.tolist()
+    raise TypeError(f"a {type(value).__name__} has no JSON form")
+
+
+def _property_columns(
+    properties: Mapping[str, Sequence[Any] | NDArray[Any]] | None, n: int
+) -> tuple[list[str], list[list[str]], list[bool]]:
+    """The names, per column its ``n`` values as text or JSON, and which columns are text."""
+    names: list[str] = []
+    columns: list[list[str]] = []
+    text: list[bool] = []
+    if properties is None:
+        return names, columns, text
+    if not isinstance(properties, Mapping):
+        raise ValueError(
+            f"properties must be a mapping of names to sequences, got {type(properties).__name__}"
+        )
+    for name, values in properties.items():
+        if not isinstance(name, str):
+            raise ValueError(f"property names must be str, got {name!r}")
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+            raise ValueError(
+                f"properties[{name!r}] must be a sequence of {n} values (one per point), "
+                f"got {type(values).__name__}"
+            )
+        if isinstance(values, np.ndarray):
+            if values.ndim != 1:
+                raise ValueError(
+                    f"properties[{name!r}] must have shape ({n},) (one per point), "
+                    f"got {values.shape}"
+                )
+            values = values.tolist()
+        values = list(values)
+        if len(values) != n:
+            raise ValueError(
+                f"properties[{name!r}] has {len(values)} values, expected {n} (one per point)"
+            )
+        if all(isinstance(v, str) for v in values):
+            column = values
+            is_text = True
+        else:
+            column = []
+            for row, value in enumerate(values):
+                try:
+                    column.append(json.dumps(value, allow_nan=False, default=_json_default))
+                except (TypeError, ValueError) as error:
+                    raise ValueError(
+                        f"properties[{name!r}][{row}] has no JSON form: {error}"
+                    ) from None
+            is_text = False
+        names.append(name)
+        columns.append(column)
+        text.append(is_text)
+    return names, columns, text
 
 
 def _sphere_radius(radius: float) -> float:

@@ -70,5 +70,14 @@ class Diagram:
     def centroids(
         self, radius: float, center: tuple[float, float, float]
     ) -> NDArray[np.float64]: ...
+    def geojson(
+        self,
+        kind: str,
+        names: list[str],
+        columns: list[list[str]],
+        text: list[bool],
+        sphere_radius_km: float,
+        delaunay: bool,
+    ) -> str: ...
     def certify(self) -> _CertificateTuple: ...
     def check(self) -> tuple[list[str], list[str]]: ...

@@ -9,8 +9,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyList;
 use rayon::prelude::*;
 use spherical_laguerre::diagram::Certificate;
+use spherical_laguerre::geojson::{self, Options, Properties, Value};
 use spherical_laguerre::{
-    compare, components_with_locator, diagram, union_boundary, Arc, Cap, Diagram, Locator, Method,
+    cap_contributions, compare, components_with_locator, diagram, union_boundary, Arc, Cap,
+    Diagram, Locator, Method,
 };
 use std::sync::OnceLock;
 
@@ -307,6 +309,78 @@ impl NativeDiagram {
         matrix(py, self.diagram.len(), 3, flat)
     }
 
+    /// The diagram (`kind` "diagram"), the union of the caps ("union") or its connected
+    /// components ("components") as GeoJSON, the text `slvd <kind> --format geojson` writes
+    /// (see the library's `geojson` module). `names` and `columns` are the cells' extra
+    /// properties (diagram only), one column of N values per name: text when `text[k]`, else
+    /// one JSON value each (written as serde_json writes it, as `slvd` does for GeoJSON
+    /// input). `sphere_radius_km` scales `area_km2`; `delaunay` adds the Delaunay edges.
+    #[pyo3(signature = (kind, names, columns, text, sphere_radius_km, delaunay))]
+    #[allow(clippy::too_many_arguments)]
+    fn geojson(
+        &self,
+        py: Python<'_>,
+        kind: &str,
+        names: Vec<String>,
+        columns: Vec<Vec<String>>,
+        text: Vec<bool>,
+        sphere_radius_km: f64,
+        delaunay: bool,
+    ) -> PyResult<String> {
+        if !(sphere_radius_km.is_finite() && sphere_radius_km > 0.0 && sphere_radius_km <= 1e150) {
+            return Err(PyValueError::new_err(format!(
+                "sphere_radius_km must be positive and at most 1e150, got {sphere_radius_km}"
+            )));
+        }
+        let bytes = py
+            .detach(|| {
+                let properties = ColumnProperties::new(names, columns, text, self.caps.len())?;
+                let mut out = Vec::new();
+                match kind {
+                    "diagram" => {
+                        let options = Options {
+                            sphere_radius_km,
+                            delaunay,
+                            properties: Some(&properties),
+                        };
+                        geojson::write_diagram(&self.diagram, &self.caps, &options, &mut out)
+                    }
+                    _ if !properties.names.is_empty() => {
+                        return Err(format!(
+                            "properties are written on the cells of kind=\"diagram\" only, not on \
+                             kind={kind:?}"
+                        ))
+                    }
+                    "union" => {
+                        let boundary = union_boundary(&self.diagram);
+                        geojson::write_union(&self.diagram, &boundary, sphere_radius_km, &mut out)
+                    }
+                    "components" => {
+                        let found = components_with_locator(&self.diagram, self.locator());
+                        let boundary = union_boundary(&self.diagram);
+                        let shares = cap_contributions(&self.diagram);
+                        geojson::write_components(
+                            &self.diagram,
+                            &boundary,
+                            &found,
+                            &shares,
+                            sphere_radius_km,
+                            &mut out,
+                        )
+                    }
+                    other => {
+                        return Err(format!(
+                            "kind must be \"diagram\", \"union\" or \"components\", got {other:?}"
+                        ))
+                    }
+                }
+                .map_err(|e| format!("writing GeoJSON: {e}"))?;
+                Ok::<_, String>(out)
+            })
+            .map_err(PyValueError::new_err)?;
+        String::from_utf8(bytes).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
     /// The exact certificate of this diagram (`Diagram::certify`).
     fn certify(&self, py: Python<'_>) -> CertificateTuple {
         py.detach(|| certificate_tuple(&self.diagram.certify(&self.caps)))
@@ -341,6 +415,71 @@ impl NativeDiagram {
 impl NativeDiagram {
     fn locator(&self) -> &Locator {
         self.locator.get_or_init(|| self.diagram.locator())
+    }
+}
+
+/// Extra cell properties for the GeoJSON output: per column its name, its N values and
+/// whether they are text (else JSON values, already checked and in serde_json's form).
+struct ColumnProperties {
+    names: Vec<String>,
+    columns: Vec<Vec<String>>,
+    text: Vec<bool>,
+}
+
+impl ColumnProperties {
+    /// Check that every column has `n` values and every JSON value is one JSON value, and
+    /// write those as serde_json writes them.
+    fn new(
+        names: Vec<String>,
+        mut columns: Vec<Vec<String>>,
+        text: Vec<bool>,
+        n: usize,
+    ) -> Result<ColumnProperties, String> {
+        if columns.len() != names.len() || text.len() != names.len() {
+            return Err(format!(
+                "{} property names, {} columns and {} text flags: one of each per property",
+                names.len(),
+                columns.len(),
+                text.len()
+            ));
+        }
+        for ((name, column), &is_text) in names.iter().zip(&mut columns).zip(&text) {
+            if column.len() != n {
+                return Err(format!(
+                    "properties[{name:?}] has {} values, expected {n} (one per point)",
+                    column.len()
+                ));
+            }
+            if is_text {
+                continue;
+            }
+            for (row, value) in column.iter_mut().enumerate() {
+                let parsed: serde_json::Value = serde_json::from_str(value).map_err(|e| {
+                    format!("properties[{name:?}][{row}] is not one JSON value: {e}")
+                })?;
+                *value = parsed.to_string();
+            }
+        }
+        Ok(ColumnProperties {
+            names,
+            columns,
+            text,
+        })
+    }
+}
+
+impl Properties for ColumnProperties {
+    fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    fn value(&self, row: usize, column: usize) -> Value<'_> {
+        let value = &self.columns[column][row];
+        if self.text[column] {
+            Value::Text(value)
+        } else {
+            Value::Json(value)
+        }
     }
 }
 
