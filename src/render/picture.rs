@@ -76,8 +76,24 @@ pub struct Picture {
     pub title: Option<String>,
 }
 
+/// The opening of an SVG document of `width` by `height` pixels: the root element, the
+/// sphere's shading and a white background. The caller closes it with `</svg>`.
+pub(crate) fn svg_document(width: f64, height: f64) -> String {
+    let mut svg = String::new();
+    let _ = writeln!(
+        svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}">"#
+    );
+    let _ = writeln!(svg, "{SPHERE_SHADING}");
+    let _ = writeln!(
+        svg,
+        r##"<rect width="{width:.0}" height="{height:.0}" fill="#ffffff"/>"##
+    );
+    svg
+}
+
 /// The radial gradient `url(#sphere)` that shades a sphere's disc.
-pub(crate) const SPHERE_SHADING: &str = r##"<defs><radialGradient id="sphere" cx="0.4" cy="0.35" r="0.7"><stop offset="0" stop-color="#ffffff"/><stop offset="1" stop-color="#d9dee4"/></radialGradient></defs>"##;
+const SPHERE_SHADING: &str = r##"<defs><radialGradient id="sphere" cx="0.4" cy="0.35" r="0.7"><stop offset="0" stop-color="#ffffff"/><stop offset="1" stop-color="#d9dee4"/></radialGradient></defs>"##;
 
 /// Everything drawn, on the sphere, computed once for all views of a picture.
 struct Scene<'a> {
@@ -472,16 +488,7 @@ pub fn svg(diagram: &Diagram, picture: &Picture) -> String {
         View::Map => (width * 0.5, width * 0.5 + header + footer),
         View::Hemispheres | View::Stereo => (width * 0.5, width * 0.5 + header + footer),
     };
-    let mut svg = String::new();
-    let _ = writeln!(
-        svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}">"#
-    );
-    let _ = writeln!(svg, "{SPHERE_SHADING}");
-    let _ = writeln!(
-        svg,
-        r##"<rect width="{width:.0}" height="{height:.0}" fill="#ffffff"/>"##
-    );
+    let mut svg = svg_document(width, height);
     let title = picture.title.clone().unwrap_or_else(|| {
         format!(
             "Spherical Laguerre Voronoi diagram of {} caps ({} non-empty cells)",

@@ -18,7 +18,7 @@
 //! caps' centres do not surround it, and its vertices far away or at infinity are drawn as
 //! dotted rays.
 
-use super::picture::SPHERE_SHADING;
+use super::picture::svg_document;
 use super::picture::{colours, lon_lat_of, sphere_view, view_from, Layers, FONT, PALETTE};
 use super::planar::P2;
 use super::project::Orthographic;
@@ -725,16 +725,7 @@ pub fn polytopes_svg(clip: &Diagram, hull: &Diagram, width: u32) -> String {
     let footer = 5.6 * font;
     let height = header + side + footer;
     let stroke_width = (width / 1500.0).clamp(0.6, 1.6);
-    let mut svg = String::new();
-    let _ = writeln!(
-        svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}">"#
-    );
-    let _ = writeln!(svg, "{SPHERE_SHADING}");
-    let _ = writeln!(
-        svg,
-        r##"<rect width="{width:.0}" height="{height:.0}" fill="#ffffff"/>"##
-    );
+    let mut svg = svg_document(width, height);
     let n = clip.len();
     text(
         &mut svg,
