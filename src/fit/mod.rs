@@ -45,7 +45,7 @@ pub struct FitOptions {
     /// The algorithm that builds each diagram.
     pub method: Method,
     /// The unit of [`Fit::radii`]. The caps of every iterate are built from the radii in this
-    /// unit by [`Cap::from_vector`], so that the reported areas are exactly those of the
+    /// unit by [`Cap::from_vector`](crate::Cap::from_vector), so that the reported areas are exactly those of the
     /// diagram a reader of the radii (in this unit) builds; see `papers/fit.md`.
     pub radius_unit: RadiusUnit,
 }
