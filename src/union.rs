@@ -611,10 +611,10 @@ fn boundary_piece(
 /// The angle, counter-clockwise around the centre, of the arc of circle `row` inside its
 /// cell from the exit `exit` to the following entry `entry`, in `[0, 2 pi]`.
 ///
-/// The computed points place the angle correctly except when it is within their rounding
-/// of 0 or of 2 pi (the points nearly coincide); the bound `64 u / sin r` on that angular
-/// error (the points are within a few `u` of the exact ones) is the filter, and the exact
-/// fallback decides which of the two it is:
+/// The computed points place the angle correctly except when it is within their error of 0
+/// or of 2 pi (the points nearly coincide). Within [`AMBIGUOUS_ARC`]` / sin r` of either, the
+/// exact fallback decides which of the two it is, and the computed angle is kept when it is
+/// on that side (it is then the better value), else replaced by 0 or 2 pi:
 /// - both crossings with one neighbour `j` (exit `Plus`, entry `Minus`): the arc is the part
 ///   of the circle on the cap's side of the bisector with `j`, the longer one iff the cap's
 ///   centre is strictly nearer to the cap than to `j` ([`compare_proximity`]);
@@ -647,17 +647,25 @@ fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry:
             _ => angle,
         };
     }
-    let tolerance = 64.0 * f64::EPSILON / circle.sin_r.max(f64::MIN_POSITIVE);
-    if angle > tolerance && angle < TAU - tolerance {
+    if angle > AMBIGUOUS_ARC / circle.sin_r && angle < TAU - AMBIGUOUS_ARC / circle.sin_r {
         return angle;
     }
     let k = diagram.plane(entry.other);
     match crossing_side(row, diagram.plane(exit.other), Branch::Plus, k) {
-        Sign::Positive => TAU,
-        Sign::Negative => 0.0,
-        Sign::Zero => angle,
+        Sign::Positive if angle < PI => TAU,
+        Sign::Negative if angle > PI => 0.0,
+        _ => angle,
     }
 }
+
+/// How far (on the unit sphere) two computed crossing points may be from the exact ones
+/// before [`arc_angle`] could place them in the wrong order without deciding exactly. A
+/// crossing is accurate to a few ulps when it is well conditioned, but one whose angle along
+/// the circle is formed from a cosine near 1 (a great circle crossing a tiny one) is off by
+/// about `u / sin(angle)`, 5e-14 for a cap of 0.002 rad; nearly tangent circles lose more.
+/// Arcs within this distance of a full turn or of nothing are decided exactly, which costs a
+/// filtered predicate and only where arcs nearly vanish.
+const AMBIGUOUS_ARC: f64 = 1e-6;
 
 /// The area of `cap_i ∩ cell_i` for every generator `i` (0 for empty cells and duplicates):
 /// how much each cap contributes to the union, whose area is their sum.

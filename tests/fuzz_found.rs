@@ -84,3 +84,37 @@ fn a_triangle_with_nearly_antipodal_corners_has_its_area() {
         );
     }
 }
+
+/// A cap of nearly 90 degrees at the north pole, whose circle runs along the equator between
+/// two nearly tangent caps centred on it: the arc of the big circle between them is about
+/// 1e-13 rad, and its two ends, each the crossing of the big circle with a far smaller one,
+/// are only accurate to about 5e-14 rad. They came out in the wrong order, the arc counted
+/// as a full turn, and the union's area as 13.0 sr (more than 4 pi).
+#[test]
+fn an_arc_between_nearly_tangent_caps_is_not_a_full_turn() {
+    let caps = caps(&[
+        (
+            [-0.831_593_875_630_707_9, -0.555_384_214_768_027_8, 0.0],
+            0.002_194_444_738_225_292_3,
+        ),
+        (
+            [-0.431_278_211_783_226_56, -0.902_218_988_960_586_2, 0.0],
+            0.533_867_924_761_644_4,
+        ),
+        ([0.0, 0.0, 1.0], 1.570_796_326_794_895_7),
+    ]);
+    // Caps 0 and 1 are centred on the equator, so half of each lies below it; the circle of
+    // cap 2 is 1e-15 above the equator, and caps 0 and 1 overlap by far less than 1e-6 sr.
+    let cap_area = |r: f64| 2.0 * PI * (1.0 - r.cos());
+    let expected = 2.0 * PI
+        + 0.5 * (cap_area(0.002_194_444_738_225_292_3) + cap_area(0.533_867_924_761_644_4));
+    for method in [Method::Clip, Method::Hull] {
+        let d = diagram(&caps, method).unwrap();
+        let area: f64 = spherical_laguerre::cap_contributions(&d).iter().sum();
+        assert!(
+            (area - expected).abs() < 1e-6,
+            "{}: union area {area} against {expected}",
+            method.name()
+        );
+    }
+}
