@@ -61,10 +61,10 @@ pub(crate) struct Representation<'a> {
 /// [`SMALLEST_COSINE`] of the smallest cap's.
 pub(crate) fn evaluate(representation: &Representation, weights: &[f64]) -> Option<Evaluation> {
     let low = weights.iter().copied().fold(f64::INFINITY, f64::min);
-    if weights
-        .iter()
-        .any(|&w| (low - w).exp().is_nan() || (low - w).exp() < SMALLEST_COSINE)
-    {
+    if weights.iter().any(|&w| {
+        let cosine = (low - w).exp();
+        cosine.is_nan() || cosine < SMALLEST_COSINE
+    }) {
         return None;
     }
     let unit = representation.unit;
