@@ -274,17 +274,20 @@ fn centre_gap<N: Number>(a: &Row, b: &Row) -> N {
 /// Whether the cap of row `a` is non-empty (`|c|^2 >= t^2`; a cap of radius 0 whose rounded
 /// centre is shorter than 1 is empty). Exact.
 pub fn cap_nonempty(a: &Row) -> bool {
-    float_filter::emptiness_sign(a).unwrap_or_else(|| cap_extent(a)) != Sign::Negative
+    cap_extent(a) != Sign::Negative
 }
 
 /// `sign(|c|^2 - t^2)` for the row `a = (c, t)`, exactly: `Positive` = a cap of positive
 /// radius, `Zero` = a single point, `Negative` = empty.
 ///
-/// For normalised rows the value is a few ulps at most, often exactly zero, so no plain
-/// filter decides it; it is summed exactly in f64 expansions instead, and only rows with
-/// entries below `2^-480` (or above `2^480`) in magnitude go to the interval and dyadic stages.
+/// The f64 filter of [`cap_nonempty`] decides every cap whose radius is well above the
+/// resolution limit (the value is then about `sin^2 r`). For a point's row, or a radius near
+/// the limit, the value is a few ulps at most, often exactly zero, so no plain filter decides
+/// it; it is summed exactly in f64 expansions instead, and only rows with entries below
+/// `2^-480` (or above `2^480`) in magnitude go to the interval and dyadic stages.
 pub fn cap_extent(a: &Row) -> Sign {
-    super::expansion::emptiness_expansion(a)
+    float_filter::emptiness_sign(a)
+        .or_else(|| super::expansion::emptiness_expansion(a))
         .unwrap_or_else(|| decide_polynomial(|| emptiness::<Interval>(a), || emptiness::<Exact>(a)))
 }
 
