@@ -60,6 +60,27 @@ pub(crate) fn map_indices<T: Send>(
     map_chunks(len, chunk, |range, out| out.extend(range.map(&f)))
 }
 
+/// `f(i, &mut out[i])` for every index of `out`, in place, in chunks of `chunk` consecutive
+/// indices run in parallel; the exact-stage counts reach the caller as in [`map_chunks`].
+pub(crate) fn fill<T: Send>(out: &mut [T], chunk: usize, f: impl Fn(usize, &mut T) + Sync) {
+    let chunk = chunk.max(1);
+    let counts: Vec<ExactCounts> = out
+        .par_chunks_mut(chunk)
+        .enumerate()
+        .map(|(c, part)| {
+            counted(|| {
+                for (k, x) in part.iter_mut().enumerate() {
+                    f(c * chunk + k, x);
+                }
+            })
+            .1
+        })
+        .collect();
+    for c in counts {
+        add_counts(c);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,11 +1,10 @@
-//! The dual complex in canonical form, built whole or in tiles of the sphere in parallel and
-//! merged exactly.
+//! The dual complex, built whole or in tiles of the sphere in parallel and merged exactly.
 //!
-//! Canonical form: local ids are the planes' Hilbert-curve order ([`curve_order`]), every facet
-//! starts at its smallest corner, and facets are sorted by their first two corners (a directed
-//! hull edge belongs to one facet only, so the order is total). The form depends on the hull
-//! alone, never on the algorithm, the insertion order or the split; the builder numbers
-//! vertices from it, so the diagram is the same for every thread count.
+//! Local ids are the planes' Hilbert-curve order ([`curve_order`]) however the complex is
+//! built. The order of the facets, and the corner each facet's list starts at, depend on the
+//! algorithm, the insertion order and the split; the builder numbers vertices and cells in a
+//! way that depends on neither (`diagram::builder`), so the diagram is the same for every
+//! thread count.
 //!
 //! The split (`papers/tiles.md`): the distinct planes are cut into slabs of equal size along
 //! the `z` coordinate of their centres; tile `i` holds its slab's planes and every plane whose
@@ -21,7 +20,6 @@
 //! back to the whole construction, so the split changes speed only.
 
 use crate::diagram::{DualComplex, FacetComplex, Method};
-use crate::parallel::{map_chunks, map_indices};
 use crate::planes::{curve_order, Planes};
 use crate::predicates::{add_counts, counted};
 use crate::predicates::{plane_normal, Row, U, UNDERFLOW_GUARD};
@@ -46,8 +44,6 @@ const MIN_COSINE: f64 = 0.5;
 /// Slack of the certificate test, larger than the sum of its rounding errors for
 /// `cos r >= MIN_COSINE` (`papers/tiles.md`).
 const CERTIFICATE_MARGIN: f64 = 1e-6;
-/// Facets per parallel task of the canonical ordering.
-const FACETS_PER_TASK: usize = 1 << 14;
 /// Marks a kept facet's edge whose neighbour another tile keeps.
 const BORDER: u32 = u32::MAX;
 
@@ -61,10 +57,7 @@ pub(crate) fn dual_complex(planes: &Planes, method: Method) -> DualComplex {
             return DualComplex::Polytope(complex);
         }
     }
-    match whole(planes, &distinct, method) {
-        DualComplex::Polytope(complex) => DualComplex::Polytope(canonical(complex)),
-        flat => flat,
-    }
+    whole(planes, &distinct, method)
 }
 
 /// The complex of the planes `distinct` built by `method` in one piece.
@@ -133,8 +126,8 @@ struct Kept {
     across: Vec<u32>,
 }
 
-/// The canonical complex of the planes `distinct` built in `count` tiles, or `None` when the
-/// split cannot certify it.
+/// The complex of the planes `distinct` built in `count` tiles, or `None` when the split
+/// cannot certify it.
 fn tiled(planes: &Planes, distinct: &[u32], count: usize, method: Method) -> Option<FacetComplex> {
     let t_min = distinct
         .iter()
@@ -189,7 +182,7 @@ fn tiled(planes: &Planes, distinct: &[u32], count: usize, method: Method) -> Opt
             kept
         })
         .collect::<Option<_>>()?;
-    glue(generators, &kept).map(canonical)
+    glue(generators, &kept)
 }
 
 /// The certified facets of the tile `tile` holding the planes `members`, or `None` when a
@@ -338,78 +331,44 @@ fn glue(generators: Vec<u32>, kept: &[Kept]) -> Option<FacetComplex> {
     Some(complex)
 }
 
-/// `complex` in canonical form (see the module documentation): the same local ids, every facet
-/// rotated to start at its smallest corner, facets sorted by their first two corners (a
-/// counting sort by the first, then the few facets sharing it by the second).
-pub(crate) fn canonical(complex: FacetComplex) -> FacetComplex {
-    let facets = complex.facet_count();
-    let points = complex.generators.len();
-    let range = |f: usize| complex.offsets[f] as usize..complex.offsets[f + 1] as usize;
-    // (first corner, second corner, rotation) of every facet.
-    let starts: Vec<(u32, u32, u32)> = map_indices(facets, FACETS_PER_TASK, |f| {
-        let slots = range(f);
-        let m = slots.len();
-        let first = (0..m)
-            .min_by_key(|&k| complex.corners[slots.start + k])
-            .expect("bug: empty facet");
-        let second = complex.corners[slots.start + (first + 1) % m];
-        (complex.corners[slots.start + first], second, first as u32)
-    });
-    let mut bucket = vec![0u32; points + 1];
-    for &(a, _, _) in &starts {
-        bucket[a as usize + 1] += 1;
-    }
-    for l in 1..=points {
-        bucket[l] += bucket[l - 1];
-    }
-    let mut order = vec![0u32; facets];
-    let mut fill = bucket.clone();
-    for (f, &(a, _, _)) in starts.iter().enumerate() {
-        order[fill[a as usize] as usize] = f as u32;
-        fill[a as usize] += 1;
-    }
-    drop(fill);
-    for l in 0..points {
-        let run = &mut order[bucket[l] as usize..bucket[l + 1] as usize];
-        if run.len() > 1 {
-            run.sort_unstable_by_key(|&f| starts[f as usize].1);
-        }
-    }
-    drop(bucket);
-    let mut position = vec![0u32; facets];
-    for (p, &f) in order.iter().enumerate() {
-        position[f as usize] = p as u32;
-    }
-    let mut offsets = Vec::with_capacity(facets + 1);
-    offsets.push(0u32);
-    for &f in &order {
-        let size = range(f as usize).len() as u32;
-        offsets.push(offsets[offsets.len() - 1] + size);
-    }
-    let rotated = |pick: &(dyn Fn(usize) -> u32 + Sync)| {
-        map_chunks(facets, FACETS_PER_TASK, |positions, out: &mut Vec<u32>| {
-            for p in positions {
-                let f = order[p] as usize;
-                let slots = range(f);
-                let (m, first) = (slots.len(), starts[f].2 as usize);
-                out.extend((0..m).map(|k| pick(slots.start + (first + k) % m)));
-            }
-        })
-    };
-    let corners = rotated(&|slot| complex.corners[slot]);
-    let across = rotated(&|slot| position[complex.across[slot] as usize]);
-    FacetComplex {
-        generators: complex.generators,
-        offsets,
-        corners,
-        across,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::tests::common::{self, Peer};
+
+    /// `complex` in a form that depends on the hull alone: the same local ids, every facet
+    /// rotated to start at its smallest corner, facets sorted by their first two corners (a
+    /// directed hull edge belongs to one facet only, so the order is total).
+    fn canonical(complex: FacetComplex) -> FacetComplex {
+        let rotated = |f: usize| -> Vec<usize> {
+            let slots = complex.offsets[f] as usize..complex.offsets[f + 1] as usize;
+            let m = slots.len();
+            let first = (0..m)
+                .min_by_key(|&k| complex.corners[slots.start + k])
+                .expect("a facet has corners");
+            (0..m).map(|k| slots.start + (first + k) % m).collect()
+        };
+        let mut order: Vec<usize> = (0..complex.facet_count()).collect();
+        order.sort_by_key(|&f| {
+            let slots = rotated(f);
+            (complex.corners[slots[0]], complex.corners[slots[1]])
+        });
+        let mut position = vec![0u32; order.len()];
+        for (p, &f) in order.iter().enumerate() {
+            position[f] = p as u32;
+        }
+        let mut out = FacetComplex::new(complex.generators.clone());
+        for &f in &order {
+            let slots = rotated(f);
+            let corners: Vec<u32> = slots.iter().map(|&s| complex.corners[s]).collect();
+            let across: Vec<u32> = slots
+                .iter()
+                .map(|&s| position[complex.across[s] as usize])
+                .collect();
+            out.push_facet(&corners, &across);
+        }
+        out
+    }
 
     fn planes_of(caps: &[crate::Cap]) -> Planes {
         Planes::new(caps)
@@ -440,7 +399,10 @@ mod tests {
                 for method in [Method::Hull, Method::Clip] {
                     let split = tiled(&planes, &planes.distinct(), tiles, method);
                     let split = split.unwrap_or_else(|| panic!("{case:?}: {tiles} tiles certify"));
-                    assert!(split == expected, "{case:?} {method:?} {tiles} tiles");
+                    assert!(
+                        canonical(split) == expected,
+                        "{case:?} {method:?} {tiles} tiles"
+                    );
                 }
             }
         }

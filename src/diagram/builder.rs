@@ -195,7 +195,8 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
 /// memory; only the edge list is written in generator order, reading the cells out of order.
 ///
 /// Stages: [`place_cells`] (storage positions and kept tables), [`count_corners`] (cell sizes),
-/// [`walk_cells`] (vertices, cell vertices and neighbours), [`measure_cells`] (areas),
+/// [`walk_cells`] (vertex numbers, cell vertices and neighbours), [`place_vertices`] (vertex
+/// positions), [`measure_cells`] (areas),
 /// [`write_edges`] (the edge list by generator).
 fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     let FacetComplex {
@@ -205,14 +206,12 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         across,
     } = facets;
     place_cells(diagram, &generators, offsets.len() - 1);
-    let first_slot = count_corners(diagram, &generators, &corners);
     let index = FacetIndex::new(&offsets, &corners);
-    let points: Vec<DualPoint> = generators
-        .iter()
-        .map(|&g| dual_point(diagram.plane(g)))
-        .collect();
-    walk_cells(diagram, &generators, &index, &across, &points, &first_slot);
-    drop((points, first_slot));
+    let first_slot = count_corners(diagram, &generators, &index);
+    let facet_of_vertex = walk_cells(diagram, &generators, &index, &across, &first_slot);
+    drop(first_slot);
+    place_vertices(diagram, &generators, &index, &facet_of_vertex);
+    drop(facet_of_vertex);
     measure_cells(diagram, &generators);
     let edge_count = corners.len() / 2;
     drop(index);
@@ -243,18 +242,30 @@ fn place_cells(diagram: &mut Diagram, generators: &[u32], facet_count: usize) {
 }
 
 /// The cell offsets and non-empty flags: a cell has one vertex per facet it is a corner of.
-/// Returns each local point's first corner slot, where its walk starts (`UNSET` for a point
-/// that is no corner, whose cell is empty).
-fn count_corners(diagram: &mut Diagram, generators: &[u32], corners: &[u32]) -> Vec<u32> {
+/// Returns each local point's walk start (`UNSET` for a point that is no corner, whose cell
+/// is empty): its slot in the facet of smallest [`facet_key`] around it. The key does not
+/// depend on where a facet is stored or at which corner its list starts, so neither do the
+/// walks, the vertex numbers and the cell lists: the diagram is the same whichever algorithm,
+/// insertion order or split of the construction produced the complex.
+fn count_corners(diagram: &mut Diagram, generators: &[u32], index: &FacetIndex) -> Vec<u32> {
     let local_count = generators.len();
+    let corners = index.corners;
     let mut degree = vec![0u32; local_count];
     let mut first_slot = vec![UNSET; local_count];
-    for (slot, &l) in corners.iter().enumerate() {
-        degree[l as usize] += 1;
-        if first_slot[l as usize] == UNSET {
-            first_slot[l as usize] = slot as u32;
+    let mut start_key = vec![u64::MAX; local_count];
+    for f in 0..index.offsets.len() as u32 - 1 {
+        let slots = index.range(f);
+        let key = facet_key(&corners[slots.clone()]);
+        for slot in slots {
+            let l = corners[slot] as usize;
+            degree[l] += 1;
+            if key < start_key[l] {
+                start_key[l] = key;
+                first_slot[l] = slot as u32;
+            }
         }
     }
+    drop(start_key);
     diagram.cell_offsets.push(0);
     let mut total = 0u32;
     for (&d, &g) in degree.iter().zip(generators) {
@@ -266,6 +277,23 @@ fn count_corners(diagram: &mut Diagram, generators: &[u32], corners: &[u32]) -> 
     // The cells have one entry per corner slot, written in order by the walk.
     debug_assert_eq!(corners.len(), total as usize);
     first_slot
+}
+
+/// A facet's identity, whatever corner its list starts at: its smallest corner and the corner
+/// after it (a directed hull edge belongs to one facet only, so no two facets share it).
+#[inline]
+fn facet_key(facet: &[u32]) -> u64 {
+    let first = smallest_corner(facet);
+    let next = facet[(first + 1) % facet.len()];
+    (facet[first] as u64) << 32 | next as u64
+}
+
+/// The position of a facet's smallest corner in its list.
+#[inline]
+fn smallest_corner(facet: &[u32]) -> usize {
+    (0..facet.len())
+        .min_by_key(|&k| facet[k])
+        .expect("bug: empty facet")
 }
 
 /// Where facets and their corners are in a [`FacetComplex`]'s tables: direct arithmetic when
@@ -347,20 +375,22 @@ impl<'a> FacetIndex<'a> {
 }
 
 /// Walk every non-empty cell counter-clockwise around its point, facet to facet across the hull
-/// edges, writing its vertices and neighbours; a facet becomes a vertex (its outward normal,
-/// numbered in order) when the walk first meets it.
+/// edges, writing its vertices and neighbours; a facet becomes a vertex, numbered in order,
+/// when the walk first meets it. Returns the facet of each vertex (its position is computed
+/// afterwards, by [`place_vertices`]).
 fn walk_cells(
     diagram: &mut Diagram,
     generators: &[u32],
     index: &FacetIndex,
     across: &[u32],
-    points: &[DualPoint],
     first_slot: &[u32],
-) {
+) -> Vec<u32> {
     let corners = index.corners;
     diagram.cell_vertices = Vec::with_capacity(corners.len());
     diagram.cell_neighbors = Vec::with_capacity(corners.len());
-    let mut vertex_of = vec![UNSET; index.offsets.len() - 1];
+    let facet_count = index.offsets.len() - 1;
+    let mut vertex_of = vec![UNSET; facet_count];
+    let mut facet_of_vertex = Vec::with_capacity(facet_count);
     for (l, &start_slot) in first_slot.iter().enumerate() {
         if start_slot == UNSET {
             continue;
@@ -373,9 +403,8 @@ fn walk_cells(
         for _ in cell {
             let facet = index.range(f);
             if vertex_of[f as usize] == UNSET {
-                vertex_of[f as usize] = diagram.vertices.len() as u32;
-                let vertex = facet_normal(diagram, generators, points, &corners[facet.clone()]);
-                diagram.vertices.push(vertex);
+                vertex_of[f as usize] = facet_of_vertex.len() as u32;
+                facet_of_vertex.push(f);
             }
             // The corner before l in facet f: the hull edge (previous -> l) leads to the next
             // facet counter-clockwise around l, across the Voronoi edge between the cells of l
@@ -403,10 +432,36 @@ fn walk_cells(
         );
     }
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
+    facet_of_vertex
+}
+
+/// Facets per parallel task of [`place_vertices`].
+const VERTICES_PER_TASK: usize = 4096;
+
+/// The position of every vertex, the outward unit normal of its facet, vertex by vertex in
+/// parallel (the walk fixed their numbers), into the table [`place_cells`] reserved.
+fn place_vertices(
+    diagram: &mut Diagram,
+    generators: &[u32],
+    index: &FacetIndex,
+    facet_of_vertex: &[u32],
+) {
+    let points: Vec<DualPoint> =
+        crate::parallel::map_indices(generators.len(), VERTICES_PER_TASK, |l| {
+            dual_point(diagram.plane(generators[l]))
+        });
+    let mut vertices = std::mem::take(&mut diagram.vertices);
+    vertices.resize(facet_of_vertex.len(), [0.0; 3]);
+    crate::parallel::fill(&mut vertices, VERTICES_PER_TASK, |v, vertex| {
+        let facet = index.range(facet_of_vertex[v]);
+        *vertex = facet_normal(diagram, generators, &points, &index.corners[facet]);
+    });
+    diagram.vertices = vertices;
 }
 
 /// The Voronoi vertex of the facet with corners `facet` (local ids): its outward unit normal,
-/// from three corners spread around it.
+/// from three corners spread around it, counted from its smallest corner (so that the rounded
+/// normal does not depend on where the list starts).
 fn facet_normal(
     diagram: &Diagram,
     generators: &[u32],
@@ -414,7 +469,8 @@ fn facet_normal(
     facet: &[u32],
 ) -> [f64; 3] {
     let m = facet.len();
-    let corner = |k: usize| facet[k * m / 3] as usize;
+    let first = smallest_corner(facet);
+    let corner = |k: usize| facet[(first + k * m / 3) % m] as usize;
     let (a, b, c) = (corner(0), corner(1), corner(2));
     let rows = || [a, b, c].map(|l| *diagram.plane(generators[l]));
     plane_normal_of_points([&points[a], &points[b], &points[c]], rows)

@@ -335,3 +335,84 @@ fn naive_hulls_of_random_caps_pass_validation_and_brute_force() {
         "{built_count} inputs in general position"
     );
 }
+
+/// Everything a diagram tells, bit for bit: vertices, each generator's cell (vertices,
+/// neighbours, area) and the edges.
+type Contents = (
+    Vec<[u64; 3]>,
+    Vec<Option<(Vec<u32>, Vec<u32>, u64)>>,
+    Vec<[u32; 2]>,
+);
+
+fn contents(d: &Diagram) -> Contents {
+    let vertices = d.vertices().iter().map(|v| v.map(f64::to_bits)).collect();
+    let cells = (0..d.len() as u32)
+        .map(|i| {
+            d.cell(i).map(|cell| {
+                let neighbors = d.neighbors(i).to_vec();
+                (cell.vertices.to_vec(), neighbors, cell.area.to_bits())
+            })
+        })
+        .collect();
+    let edges = d.edges().iter().map(|e| e.cells).collect();
+    (vertices, cells, edges)
+}
+
+/// The same facets stored in a random order, each facet's list started at a random corner.
+fn reshuffled(complex: &FacetComplex, seed: u64) -> FacetComplex {
+    use rand::seq::SliceRandom;
+    use rand::Rng;
+    let mut rng = common::rng(seed);
+    let facets = complex.facet_count();
+    let mut order: Vec<usize> = (0..facets).collect();
+    order.shuffle(&mut rng);
+    let mut position = vec![0u32; facets];
+    for (p, &f) in order.iter().enumerate() {
+        position[f] = p as u32;
+    }
+    let mut out = FacetComplex::new(complex.generators.clone());
+    for &f in &order {
+        let slots = complex.offsets[f] as usize..complex.offsets[f + 1] as usize;
+        let m = slots.len();
+        let turn = rng.gen_range(0..m);
+        let rotated: Vec<usize> = (0..m).map(|k| slots.start + (turn + k) % m).collect();
+        let corners: Vec<u32> = rotated.iter().map(|&s| complex.corners[s]).collect();
+        let across: Vec<u32> = rotated
+            .iter()
+            .map(|&s| position[complex.across[s] as usize])
+            .collect();
+        out.push_facet(&corners, &across);
+    }
+    out
+}
+
+#[test]
+fn the_diagram_does_not_depend_on_how_the_complex_lists_its_facets() {
+    // Different algorithms, insertion orders and splits list the same hull differently; the
+    // numbering of vertices, the cell lists and the rounded vertices must not see it. The
+    // grid has facets of four corners (cocircular caps), whose normal is taken from three of
+    // them.
+    let inputs = [
+        ("equal", common::peer_caps(common::Peer::Equal, 7, 3000)),
+        (
+            "clustered",
+            common::peer_caps(common::Peer::Clustered, 8, 3000),
+        ),
+        ("grid", common::symmetric_grid(0.05)),
+        ("lat-lon grid", common::grid(24, 10.0, 0.5)),
+    ];
+    for (name, caps) in inputs {
+        let DualComplex::Polytope(complex) =
+            spherical_laguerre::tiles::dual_complex(&planes(&caps), Method::Hull)
+        else {
+            panic!("{name}: a full-dimensional hull");
+        };
+        let expected = contents(&built(&caps, DualComplex::Polytope(complex.clone())));
+        for seed in 0..3 {
+            let shuffled = reshuffled(&complex, seed);
+            assert!(shuffled != complex, "{name}: the shuffle changed nothing");
+            let got = contents(&built(&caps, DualComplex::Polytope(shuffled)));
+            assert!(got == expected, "{name}, shuffle {seed}: another diagram");
+        }
+    }
+}
