@@ -4,7 +4,8 @@
 //! The scheme is the one of Kitagawa, Mérigot and Thibert for semi-discrete optimal transport:
 //! from weights whose cells all have area at least `eps0`, solve `L p = A - nu` (the Jacobian
 //! `dA/dw = L`, a graph Laplacian; one weight held fixed for the gauge), and take the largest
-//! `alpha` in 1, 1/2, 1/4, ... whose diagram keeps every cell at area `eps0` or more and shrinks
+//! `alpha` in 1, 1/2, 1/4, ... (from four times the previous step on, when that was damped)
+//! whose diagram keeps every cell at area `eps0` or more and shrinks
 //! the residual `|A - nu|` by the factor `1 - alpha / 2` at least. The residual is measured in
 //! the Euclidean norm and, as an alternative that also passes, in the norm of the relative
 //! errors `(A_i - nu_i) / nu_i`: once the large cells are settled to rounding, the Euclidean
@@ -36,6 +37,12 @@ const ROUNDING_REGIME: f64 = 1e-7;
 
 /// How often a step may be halved before the iteration gives up.
 const MAX_HALVINGS: u32 = 40;
+
+/// The first step tried after a damped one is `2^STEP_GROWTH` times it (at most 1): the
+/// trials between it and 1 would empty a cell again in all likelihood, and each costs an exact
+/// diagram. Any first trial keeps the scheme's guarantees, since every trial is accepted only
+/// on its own exact diagram.
+const STEP_GROWTH: u32 = 2;
 
 /// The diagram of an iterate's caps, with its cell areas (0 for an empty cell) and the radii.
 pub(crate) struct Evaluation {
@@ -192,6 +199,8 @@ pub(crate) fn newton(
         })
         .collect();
     let mut solver = NewtonSolver::new(points);
+    // Halvings of the first trial of the next step (see `STEP_GROWTH`).
+    let mut start_halvings: u32 = 0;
     while error > tolerance && iterations < max_iterations {
         let jacobian = area_jacobian(&current.diagram);
         if at_precision_floor(&jacobian, &residual, targets, tolerance) {
@@ -202,10 +211,17 @@ pub(crate) fn newton(
         };
         let before = norm(&residual);
         let before_relative = relative_norm(&residual, targets);
-        let mut alpha = 1.0;
+        // Near the solution every step starts full: the stop rule below reads a damped step
+        // there as the sign of rounding.
+        let mut halvings = if error <= ROUNDING_REGIME {
+            0
+        } else {
+            start_halvings
+        };
         let mut diagrams = 0;
         let mut accepted = None;
-        for _ in 0..=MAX_HALVINGS {
+        while halvings <= MAX_HALVINGS {
+            let alpha = 0.5f64.powi(halvings as i32);
             let trial: Vec<f64> = weights
                 .iter()
                 .zip(&direction)
@@ -224,15 +240,16 @@ pub(crate) fn newton(
                     && (norm(&trial_residual) <= factor * before
                         || relative_norm(&trial_residual, targets) <= factor * before_relative)
                 {
-                    accepted = Some((trial, evaluation, trial_residual));
+                    accepted = Some((trial, evaluation, trial_residual, alpha));
                     break;
                 }
             }
-            alpha *= 0.5;
+            halvings += 1;
         }
-        let Some((trial, evaluation, trial_residual)) = accepted else {
+        let Some((trial, evaluation, trial_residual, alpha)) = accepted else {
             break;
         };
+        start_halvings = halvings.saturating_sub(STEP_GROWTH);
         iterations += 1;
         super::steps::NEWTON.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         weights = trial;
@@ -295,14 +312,18 @@ fn at_precision_floor(
 /// Cholesky factorisation of `L` without its last row and column, which is positive definite
 /// when the graph of non-empty cells is connected and holds every cell. Each factorisation is
 /// exact up to rounding; its fill-reducing ordering is a nested dissection of the current
-/// graph (`ordering`), and the symbolic factorisation is kept while the graph stays the same,
-/// as it does once the iteration settles.
+/// graph (`ordering`: an ordering kept from an earlier graph is valid too, but a few flipped
+/// edges across its separators multiply the fill), and the symbolic factorisation is kept
+/// while the graph stays the same, as it does once the iteration settles.
 pub(crate) struct NewtonSolver {
     /// Where each cell's centre is (for the dissection).
     points: Vec<[f64; 3]>,
     /// The last pattern (column pointers and row indices of the lower triangle) and its
     /// symbolic factorisation.
     pattern: Option<(Vec<usize>, Vec<usize>, SymbolicCholesky<usize>)>,
+    /// The numeric factor's storage, kept from step to step (it is tens of megabytes at 1e5
+    /// cells; a fresh allocation every step pays for mapping it in again).
+    factor: Vec<f64>,
 }
 
 impl NewtonSolver {
@@ -311,6 +332,7 @@ impl NewtonSolver {
         NewtonSolver {
             points,
             pattern: None,
+            factor: Vec::new(),
         }
     }
 
@@ -364,7 +386,9 @@ impl NewtonSolver {
         let structure = SymbolicSparseColMatRef::new_checked(m, m, col_ptr, None, row_idx);
         let matrix = SparseColMatRef::new(structure, &values);
         let par = faer::get_global_parallelism();
-        let mut factor = vec![0.0; symbolic.len_val()];
+        let factor = &mut self.factor;
+        factor.clear();
+        factor.resize(symbolic.len_val(), 0.0);
         let scratch = symbolic
             .factorize_numeric_llt_scratch::<f64>(par, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, par));
@@ -372,7 +396,7 @@ impl NewtonSolver {
         let stack = MemStack::new(&mut memory);
         let llt = symbolic
             .factorize_numeric_llt(
-                &mut factor,
+                factor,
                 matrix,
                 Side::Lower,
                 Default::default(),
@@ -427,6 +451,7 @@ mod tests {
     #[test]
     fn a_full_step_that_empties_a_cell_is_rejected_and_the_fit_recovers() {
         let mut emptied = 0;
+        let mut grown = 0;
         for (seed, spread) in [(1, 1e3), (2, 1e4), (3, 1e5f64)] {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let n = 400;
@@ -455,7 +480,21 @@ mod tests {
                 assert!(outcome.history[1].step < 1.0 && outcome.history[1].diagrams > 1);
                 emptied += 1;
             }
+            // Every step's trials run from four times the previous step (at most 1; from 1
+            // near the solution) down to the step taken, one diagram each.
+            let halvings = |step: f64| (-step.log2()).round() as u32;
+            for pair in outcome.history[1..].windows(2) {
+                let (previous, taken) = (halvings(pair[0].step), halvings(pair[1].step));
+                let first = if pair[0].max_relative_error <= ROUNDING_REGIME {
+                    0
+                } else {
+                    previous.saturating_sub(STEP_GROWTH)
+                };
+                assert_eq!(pair[1].diagrams as u32, taken - first + 1, "{pair:?}");
+                grown += usize::from(first > 0);
+            }
         }
         assert!(emptied >= 1, "no full step emptied a cell");
+        assert!(grown >= 1, "no step started below 1");
     }
 }
