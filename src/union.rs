@@ -30,12 +30,12 @@
 
 use crate::diagram::{bisector_normal, difference_of_products, Diagram};
 use crate::predicates::{
-    cap_nonempty, circles_meet, compare_proximity, crossing_side, plane_normal, vertex_in_cap,
-    Branch, Row, Sign,
+    cap_nonempty, circles_meet, compare_proximity, crossing_side, crossing_turn, plane_normal,
+    vertex_in_cap, Branch, Row, Sign, U,
 };
 use nalgebra::Vector3;
 use rustc_hash::FxHashMap;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 type V3 = Vector3<f64>;
 
@@ -105,6 +105,9 @@ struct Event {
     /// At the edge's start vertex (`0`), inside it (`1`, `2`) or at its end vertex (`3`).
     position: u8,
     point: V3,
+    /// A bound on the error of the point's angle around the cell's centre
+    /// ([`crossing_point`]).
+    error: f64,
     keys: Vec<CrossingKey>,
 }
 
@@ -173,6 +176,9 @@ struct Circle {
     sin_r: f64,
     /// `1 - cos r`, accurate also for tiny radii.
     versine: f64,
+    /// A bound on the relative error of the computed `|c|^2 - t^2` (infinite when it is
+    /// too small for one), `papers/queries.md`, section 3.1.
+    gap_error: f64,
 }
 
 impl Circle {
@@ -186,7 +192,21 @@ impl Circle {
             cos_r: (row[3] / norm).min(1.0),
             sin_r: gap.sqrt() / norm,
             versine: gap / (norm * (norm + row[3])),
+            gap_error: if gap > 2.0 * GAP_SUM_ROUNDING * U * U {
+                U + GAP_SUM_ROUNDING * U * U / (gap - GAP_SUM_ROUNDING * U * U)
+            } else {
+                f64::INFINITY
+            },
         }
+    }
+
+    /// A bound on how far [`Circle::angle`] can move an end point, beyond the error of its
+    /// angle in [`crossing_point`]: the rounding of the point and of its offset from the
+    /// centre, as an angle around the centre, and half the rounding of the angle itself
+    /// (`papers/queries.md`, section 3.1).
+    fn point_slack(&self) -> f64 {
+        let point = FRAC_PI_2 * (POINT_ROUNDING * U / self.sin_r + self.gap_error + 10.0 * U);
+        (point + 0.5 * ANGLE_ROUNDING * U) * BOUND_MARGIN
     }
 
     /// The cap's area `2 pi (1 - cos r)`.
@@ -214,7 +234,9 @@ impl Circle {
     }
 }
 
-/// The crossing point of circles `a` and `b` on `branch` (see [`Branch`]), in f64.
+/// The crossing point of circles `a` and `b` on `branch` (see [`Branch`]), in f64, with a
+/// bound on how far its angle around `a`'s centre can be from the exact crossing's (in rad,
+/// not counting the rounding of the point itself, [`Circle::point_slack`]).
 ///
 /// In the frame at `a`'s centre `o` with `e2 = normalize(c_a x c_b)` and `e1 = e2 x o` (the
 /// direction towards `b`), the crossing is `o cos r_a + sin r_a (cos psi e1 +- sin psi e2)`
@@ -233,7 +255,13 @@ impl Circle {
 ///   circles). The part of `m` across `o`, `t_a |c_a x c_b| / |c_a|`, is never formed as
 ///   `m - (m . o) o`: that difference cancels when `t_a` is tiny (radii next to 90 degrees),
 ///   where the bisector nearly coincides with circle `a`'s plane.
-fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
+///
+/// The bound is the one proven in `papers/queries.md` (section 3.1): an error `eta` of the
+/// computed `cos psi`, bounded from the magnitudes of the terms it was formed from, moves
+/// `psi` by at most `min(eta / sqrt(1 - (|cos psi| + eta)^2), (pi / 2) sqrt(2 eta))`; the
+/// second form covers nearly tangent circles, where `sin psi` is the square root of a
+/// difference near 0.
+fn crossing_point(a: &Row, b: &Row, branch: Branch) -> (V3, f64) {
     let (ca, cb) = (Circle::of(a), Circle::of(b));
     let (va, vb) = (centre(a), centre(b));
     // `c_a x c_b` and `m` are formed from row `a` scaled by 2^600 (exactly), so that neither
@@ -245,9 +273,15 @@ fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
     let n_norm = largest * (n / largest).norm();
     let scale = va.norm() * vb.norm();
     let sin_d = n_norm / UP / scale;
-    let cos_psi = if sin_d < ca.sin_r * ca.sin_r {
+    let (cos_psi, eta) = if sin_d < ca.sin_r * ca.sin_r {
         let m = v3(bisector_normal(&a_up, b));
-        m.dot(&ca.axis) / (ca.sin_r * n_norm)
+        let along = m.dot(&ca.axis);
+        let magnitude = m.abs().dot(&ca.axis.abs());
+        let denominator = ca.sin_r * n_norm;
+        let eta = (BISECTOR_TERMS * U * magnitude
+            + (0.5 * ca.gap_error + BISECTOR_QUOTIENT * U) * along.abs())
+            / denominator;
+        (along / denominator, eta)
     } else {
         let cos_d = va.dot(&vb) / scale;
         let vers_d = if cos_d > 0.0 {
@@ -256,18 +290,66 @@ fn crossing_point(a: &Row, b: &Row, branch: Branch) -> V3 {
             1.0 - cos_d
         };
         let numerator = ca.versine + vers_d - cb.versine - ca.versine * vers_d;
-        numerator / (ca.sin_r * sin_d)
-    }
+        let terms = ca.versine + vers_d + cb.versine + ca.versine * vers_d;
+        let denominator = ca.sin_r * sin_d;
+        let eta = ((ca.gap_error.max(cb.gap_error) + TRIANGLE_TERMS * U) * terms
+            + (0.5 * ca.gap_error + TRIANGLE_QUOTIENT * U) * numerator.abs())
+            / denominator;
+        (numerator / denominator, eta)
+    };
     // A rounded construction: that the crossing exists was decided exactly, and for nearly
-    // tangent circles the computed cosine may be ulps beyond 1; no decision depends on it.
-    .clamp(-1.0, 1.0);
+    // tangent circles the computed cosine may be ulps beyond 1; no decision depends on it
+    // (the exact cosine is in [-1, 1], so clamping never moves the value away from it).
+    let cos_psi = cos_psi.clamp(-1.0, 1.0);
     let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
     let e2 = n / n_norm;
     let e1 = e2.cross(&ca.axis);
     let sign = if branch == Branch::Plus { 1.0 } else { -1.0 };
     let x = ca.axis * ca.cos_r + (e1 * cos_psi + e2 * (sign * sin_psi)) * ca.sin_r;
-    x.normalize()
+    (x.normalize(), psi_error(cos_psi, eta))
 }
+
+/// A bound on `|arccos c - arccos c_exact|` when `|c - c_exact| <= eta` (both in `[-1, 1]`),
+/// with a margin for the rounding of this evaluation (`papers/queries.md`, section 3.1).
+fn psi_error(c: f64, eta: f64) -> f64 {
+    // Not a number (a zero denominator) or no information: any angle.
+    if eta.is_nan() || eta >= 2.0 {
+        return PI;
+    }
+    let root = FRAC_PI_2 * (2.0 * eta).sqrt();
+    let reach = c.abs() + eta;
+    let slope = if reach < 1.0 {
+        eta / ((1.0 - reach) * (1.0 + reach)).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    root.min(slope) * BOUND_MARGIN + SINE_ROUNDING * U
+}
+
+/// The error of the compensated sum of [`emptiness`], in units of `u^2`: at most
+/// `u |sum| + gamma_7^2 sum |terms|`, and the terms add up to at most `2.1` for a row with
+/// `|c| <= 1 + 2^-40` (`papers/queries.md`, section 3.1).
+const GAP_SUM_ROUNDING: f64 = 110.0;
+
+/// Multiples of `u` in the bounds of [`crossing_point`], from the operation counts of
+/// `papers/queries.md`, section 3.1: the relative error of every term of the triangle
+/// formula's numerator beyond that of the caps' `|c|^2 - t^2`, ...
+const TRIANGLE_TERMS: f64 = 60.0;
+/// ... of its denominator `sin r_a sin d` and the quotient, ...
+const TRIANGLE_QUOTIENT: f64 = 22.0;
+/// ... of `m . o` against `sum |m_k| |o_k|` in the bisector formula, ...
+const BISECTOR_TERMS: f64 = 10.0;
+/// ... of its denominator `sin r_a |n|` and the quotient, ...
+const BISECTOR_QUOTIENT: f64 = 14.0;
+/// ... of the computed `sin psi` against `sin` of the computed `psi`, ...
+const SINE_ROUNDING: f64 = 2.0;
+/// ... the rounding of a point built from its angle, as a distance on the sphere, and of its
+/// offset from the centre in [`Circle::angle`] (together), ...
+const POINT_ROUNDING: f64 = 106.0;
+/// ... and of the angle between two offsets (products, `atan2`, the wrap by `2 pi`).
+const ANGLE_ROUNDING: f64 = 60.0;
+/// A relative margin on each bound for the rounding of its own evaluation.
+const BOUND_MARGIN: f64 = 1.01;
 
 /// The power of two (2^600) by which [`crossing_point`] scales a row before its products.
 const UP: f64 = f64::from_bits((1023 + 600) << 52);
@@ -322,7 +404,7 @@ fn events(
             continue;
         }
         for branch in [Branch::Minus, Branch::Plus] {
-            let point = crossing_point(row, other, branch);
+            let (point, error) = crossing_point(row, other, branch);
             let mut position = if branch == Branch::Minus { 1 } else { 2 };
             if has_vertices {
                 let before = diagram.plane(neighbors[(k + m - 1) % m]);
@@ -356,6 +438,7 @@ fn events(
                 edge: k,
                 position,
                 point,
+                error,
                 keys: vec![crossing_key(i, j, branch)],
             };
             // An entry at an edge's end is the entry at the next edge's start, an exit at an
@@ -612,21 +695,22 @@ fn boundary_piece(
 /// cell from the exit `exit` to the following entry `entry`, in `[0, 2 pi]`.
 ///
 /// The computed points place the angle correctly except when it is within their error of 0
-/// or of 2 pi (the points nearly coincide). Within [`AMBIGUOUS_ARC`]` / sin r` of either, the
-/// exact fallback decides which of the two it is, and the computed angle is kept when it is
-/// on that side (it is then the better value), else replaced by 0 or 2 pi:
+/// or of 2 pi (the points nearly coincide). That error is bounded per arc, from the bounds of
+/// the two crossings and of the circle's rounding (`papers/queries.md`, section 3.1); within
+/// it of either end, an exact decision says which of the two it is, and the computed angle is
+/// kept when it is on that side (it is then the better value), else replaced by 0 or 2 pi:
 /// - both crossings with one neighbour `j` (exit `Plus`, entry `Minus`): the arc is the part
 ///   of the circle on the cap's side of the bisector with `j`, the longer one iff the cap's
 ///   centre is strictly nearer to the cap than to `j` ([`compare_proximity`]);
-/// - with different neighbours `j` (exit) and `k` (entry): along the circle the part inside
-///   cap `k` runs from the entry (`Minus` of `i, k`) to the `Plus` crossing of `i, k`; an
-///   exit strictly inside cap `k` (`crossing_side`) therefore comes just after the entry,
-///   and the arc from it round to the entry is the long one; an exit outside cap `k` comes
-///   just before the entry.
+/// - with different neighbours `j` (exit) and `k` (entry): the arc is nearly a full turn iff
+///   the part of the circle inside cap `k` is shorter than half of it ([`compare_proximity`])
+///   and the exit lies on the side of `c_i x c_k` of the great circle through the two centres
+///   ([`crossing_turn`]); the proof is in `papers/queries.md`, section 3.2. (The exit is never
+///   strictly inside cap `k`: it is in cell `i` on circle `i`.)
 fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry: &Event) -> f64 {
     let angle = circle.angle(&exit.point, &entry.point);
+    let c = [row[0], row[1], row[2]];
     if exit.other == entry.other {
-        let c = [row[0], row[1], row[2]];
         let long = compare_proximity(&c, row, diagram.plane(exit.other));
         return match long {
             Sign::Positive if angle < PI => {
@@ -647,25 +731,27 @@ fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry:
             _ => angle,
         };
     }
-    if angle > AMBIGUOUS_ARC / circle.sin_r && angle < TAU - AMBIGUOUS_ARC / circle.sin_r {
+    let slack = exit.error + entry.error + 2.0 * circle.point_slack();
+    if angle > slack && angle < TAU - slack {
         return angle;
     }
-    let k = diagram.plane(entry.other);
-    match crossing_side(row, diagram.plane(exit.other), Branch::Plus, k) {
-        Sign::Positive if angle < PI => TAU,
-        Sign::Negative if angle > PI => 0.0,
+    // The decision below needs the true arc within pi / 2 of 0 or 2 pi, which holds when the
+    // slack is below pi / 4 (section 3.2).
+    let full = nearly_full(row, diagram.plane(exit.other), diagram.plane(entry.other));
+    match full {
+        true if angle < PI => TAU,
+        false if angle > PI => 0.0,
         _ => angle,
     }
 }
 
-/// How far (on the unit sphere) two computed crossing points may be from the exact ones
-/// before [`arc_angle`] could place them in the wrong order without deciding exactly. A
-/// crossing is accurate to a few ulps when it is well conditioned, but one whose angle along
-/// the circle is formed from a cosine near 1 (a great circle crossing a tiny one) is off by
-/// about `u / sin(angle)`, 5e-14 for a cap of 0.002 rad; nearly tangent circles lose more.
-/// Arcs within this distance of a full turn or of nothing are decided exactly, which costs a
-/// filtered predicate and only where arcs nearly vanish.
-const AMBIGUOUS_ARC: f64 = 1e-6;
+/// Whether the arc of circle `i` from the `Plus` crossing with `j` (an exit not strictly
+/// inside cap `k`) to the `Minus` crossing with `k`, known to be within `pi / 2` of nothing or
+/// of a full turn, is the nearly full one, exactly (`papers/queries.md`, section 3.2).
+fn nearly_full(i: &Row, j: &Row, k: &Row) -> bool {
+    compare_proximity(&[i[0], i[1], i[2]], i, k) == Sign::Positive
+        && crossing_turn(i, j, Branch::Plus, k) == Sign::Positive
+}
 
 /// The area of `cap_i ∩ cell_i` for every generator `i` (0 for empty cells and duplicates):
 /// how much each cap contributes to the union, whose area is their sum.
@@ -746,3 +832,6 @@ fn link_loops(arcs: Vec<CellArc>) -> Vec<Vec<Arc>> {
     }
     loops
 }
+
+#[cfg(test)]
+mod tests;

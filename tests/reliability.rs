@@ -518,3 +518,55 @@ fn near_hemisphere_with_vertices_on_a_great_circle_has_its_area() {
         }
     }
 }
+
+/// Two overlapping caps far smaller than a big cap, centred on its circle: the big circle is
+/// covered only on an arc of a few times their radius, so the arc of the big circle inside its
+/// cell is nearly a full turn, from the exit on one small cap's edge round to the entry on the
+/// other's. That exit lies just after the entry along the circle; the union had taken the arc
+/// as nothing (union area about 1e-7 sr instead of the big cap's), because the arc's exact
+/// placement assumed that an exit outside the entry's cap comes just before the entry, which
+/// is false when the circle's part inside that cap is tiny.
+#[test]
+fn an_arc_that_is_nearly_a_full_turn_between_two_small_caps_is_kept() {
+    let cap_area = |r: f64| 2.0 * PI * (1.0 - r.cos());
+    let mut rng = ChaCha8Rng::seed_from_u64(9_4);
+    for big in [0.3, 1.0, 1.5] {
+        for small in [1.2e-8, 1e-7, 1e-6, 1e-4] {
+            for apart in [0.3, 1.0, 1.9] {
+                let c = random_unit(&mut rng);
+                let e1 = orthogonal(c, &mut rng);
+                let e2 = [
+                    c[1] * e1[2] - c[2] * e1[1],
+                    c[2] * e1[0] - c[0] * e1[2],
+                    c[0] * e1[1] - c[1] * e1[0],
+                ];
+                let on_circle = |phi: f64| {
+                    let w = [0, 1, 2].map(|k| e1[k] * phi.cos() + e2[k] * phi.sin());
+                    towards(c, w, big)
+                };
+                let phi = rng.gen_range(0.0..2.0 * PI);
+                let step = apart * small / big.sin();
+                let caps = [
+                    Cap::from_vector(c, big, RAD).unwrap(),
+                    Cap::from_vector(on_circle(phi), small, RAD).unwrap(),
+                    Cap::from_vector(on_circle(phi + step), small, RAD).unwrap(),
+                ];
+                for method in [Method::Clip, Method::Hull] {
+                    let d = build(&caps, method);
+                    let area = union_boundary(&d).area;
+                    let sum: f64 = cap_contributions(&d).iter().sum();
+                    // At least the big cap, at most all three.
+                    let (low, high) = (cap_area(big), cap_area(big) + 2.0 * cap_area(small));
+                    let slack = 1e-12 * low;
+                    assert!(
+                        area > low - slack && area < high + slack,
+                        "{}: big {big}, small {small}, apart {apart}: area {area} not in \
+                         [{low}, {high}]",
+                        method.name()
+                    );
+                    assert!((sum - area).abs() <= slack, "{sum} vs {area}");
+                }
+            }
+        }
+    }
+}

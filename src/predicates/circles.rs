@@ -414,6 +414,49 @@ pub fn crossing_side(a: &Row, b: &Row, branch: Branch, k: &Row) -> Sign {
     })
 }
 
+/// `D ((c_a x c_k) . x)` for the crossing `x` of circles `a, b` on `branch`, as `a + b sqrt(Q)`.
+///
+/// With `D x = alpha c_a + beta c_b + s sqrt(Q) (c_a x c_b)` (see [`crossing_side_form`]), the
+/// term along `c_a` vanishes, `(c_a x c_k) . c_b = det[c_a, c_k, c_b]`, and
+/// `(c_a x c_k) . (c_a x c_b) = |c_a|^2 (c_k . c_b) - (c_a . c_k)(c_a . c_b)`.
+fn crossing_turn_form<N: Number>(a: &Row, b: &Row, branch: Branch, k: &Row) -> RootForm<N> {
+    let (ca, cb, ck) = (vector::<N>(a), vector::<N>(b), vector::<N>(k));
+    let (ta, tb) = (N::from_f64(a[3]), N::from_f64(b[3]));
+    let aa = dot(&ca, &ca);
+    let bb = dot(&cb, &cb);
+    let ab = dot(&ca, &cb);
+    let ak = dot(&ca, &ck);
+    let beta = tb.clone() * aa.clone() - ta.clone() * ab.clone();
+    let w = cross(&ca, &ck);
+    let along = aa.clone() * dot(&ck, &cb) - ak * ab.clone();
+    let q = dot(&cross(&ca, &cb), &cross(&ca, &cb))
+        - ta.clone() * ta.clone() * bb
+        - tb.clone() * tb.clone() * aa
+        + N::from_f64(2.0) * ta * tb * ab;
+    RootForm {
+        a: beta * dot(&w, &cb),
+        b: match branch {
+            Branch::Plus => along,
+            Branch::Minus => -along,
+        },
+        q,
+    }
+}
+
+/// On which side of the great circle through the centres of caps `a` and `k` the crossing
+/// point `x` of circles `a` and `b` on `branch` lies: `sign((c_a x c_k) . x)`, exact.
+/// `Positive` = the side of `c_a x c_k`, where the `Plus` crossing of `a, k` lies: going
+/// counter-clockwise around `c_a`, circle `a` passes from the `Negative` side to the `Positive`
+/// one at its point nearest to `c_k`.
+///
+/// Requires circles `a, b` that meet with non-parallel centres; `c_k` need not meet anything.
+pub fn crossing_turn(a: &Row, b: &Row, branch: Branch, k: &Row) -> Sign {
+    decide_root_form(
+        || crossing_turn_form::<Interval>(a, b, branch, k),
+        || crossing_turn_form::<Exact>(a, b, branch, k),
+    )
+}
+
 /// `u . c - t |u|` as a root form.
 fn direction_form<N: Number>(u: &[f64; 3], a: &Row) -> RootForm<N> {
     let u = [0, 1, 2].map(|k| N::from_f64(u[k]));
