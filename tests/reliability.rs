@@ -570,3 +570,50 @@ fn an_arc_that_is_nearly_a_full_turn_between_two_small_caps_is_kept() {
         }
     }
 }
+
+/// Two caps next to 90 degrees whose centres differ only by subnormal entries, over a third
+/// cap at the opposite pole (found by the fuzz harness): the third cap owns the far hemisphere
+/// and the two near-hemispheres split the near one along the great circle between them, by
+/// symmetry into quarters of the sphere: areas pi, pi and 2 pi. The bisector normal of the two
+/// near-hemispheres, `c_a t_b - c_b t_a`, is about `1e-310 * 1e-15` and underflowed to zero, so
+/// the turning angle at its vertices was lost and each near-hemisphere got the area 2 pi.
+#[test]
+fn near_hemispheres_a_subnormal_apart_split_their_hemisphere() {
+    let mut tried = 0;
+    for offset in [5e-324, 1e-315, 1e-310, 1e-300, 1e-290, 1e-200] {
+        for r in [FRAC_PI_2.next_down(), 1.5707963267948952, FRAC_PI_2 - 1e-12] {
+            for (axis, side) in [(2, 1.0), (0, -1.0), (1, 1.0)] {
+                for opposite in [0.0, 0.3] {
+                    // Coordinates (across, along the pair, axis) in a rotated frame: exact.
+                    let frame = |v: [f64; 3]| {
+                        let mut out = [0.0; 3];
+                        out[axis] = side * v[2];
+                        out[(axis + 1) % 3] = v[0];
+                        out[(axis + 2) % 3] = v[1];
+                        out
+                    };
+                    let caps = [
+                        Cap::from_vector(frame([offset, 0.0, 1.0]), r, RAD).unwrap(),
+                        Cap::from_vector(frame([-offset, 0.0, 1.0]), r, RAD).unwrap(),
+                        Cap::from_vector(frame([0.0, 0.0, -1.0]), opposite, RAD).unwrap(),
+                    ];
+                    for method in [Method::Clip, Method::Hull] {
+                        let d = build(&caps, method);
+                        let areas: Vec<f64> = (0..3)
+                            .map(|i| d.cell(i).map_or(0.0, |cell| cell.area))
+                            .collect();
+                        for (area, expected) in areas.iter().zip([PI, PI, 2.0 * PI]) {
+                            assert!(
+                                (area - expected).abs() < 1e-12,
+                                "{method:?}, offset {offset:e}, radius {r}, axis {axis}: \
+                                 {areas:?}"
+                            );
+                        }
+                        tried += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(tried, 216);
+}

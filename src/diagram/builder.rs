@@ -5,7 +5,7 @@
 //! non-empty cell. Both algorithms describe what they found as a [`DualComplex`]; everything
 //! combinatorial is already decided there, the builder only orders, numbers and measures.
 
-use super::{bisector_normal, Diagram, Edge, Method};
+use super::{bisector_direction, Diagram, Edge, Method};
 use crate::cap::scale_to_unit_range;
 use crate::planes::Planes;
 use crate::predicates::{dual_point, plane_normal, plane_normal_of_points, DualPoint};
@@ -167,8 +167,8 @@ fn build_lunes(diagram: &mut Diagram, corners: &[u32]) {
         // however close the dual points are). The turn lies in the polygon's plane; only its
         // sense is read from the rounded normal.
         let (row_p, row_i, row_q) = (diagram.plane(p), diagram.plane(i), diagram.plane(q));
-        let before = bisector_normal(row_i, row_p);
-        let after = bisector_normal(row_q, row_i);
+        let before = bisector_direction(row_i, row_p);
+        let after = bisector_direction(row_q, row_i);
         diagram.cell_area[i as usize] = 2.0 * turn_size(before, after);
         // Around cell i the edge to q runs from vertex 1 to vertex 0.
         diagram.edges.push(if i < q {
@@ -567,7 +567,7 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
     // A normal of edge k (from vertex k to k + 1) pointing into the cell, of any length (the
     // turning angle below is scale-free): the bisector's, from the two generators' rows, which
     // stays accurate when the generators (or the edge's endpoints) are very close together.
-    let edge_normal = |k: usize| bisector_normal(diagram.plane(i), diagram.plane(neighbors[k]));
+    let edge_normal = |k: usize| bisector_direction(diagram.plane(i), diagram.plane(neighbors[k]));
     let v0 = at(0);
     if (1..m).all(|k| dot(v0, at(k)) > 0.25) {
         // The fan's half areas add up to less than pi (the cell lies in the hemisphere around

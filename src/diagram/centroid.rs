@@ -1,6 +1,6 @@
 //! Spherical centroids of cells: the direction of the cell's vector area `∫ u dA`.
 
-use super::{bisector_normal, Diagram};
+use super::{bisector_direction, Diagram};
 use crate::cap::normalise;
 use crate::vector::{cross, dot};
 use std::f64::consts::PI;
@@ -15,7 +15,7 @@ impl Diagram {
     pub fn vector_area(&self, i: u32) -> Option<[f64; 3]> {
         let cell = self.cell(i)?;
         let row = self.plane(i);
-        let unit_normal = |j: u32| normalise(bisector_normal(row, self.plane(j)));
+        let unit_normal = |j: u32| normalise(bisector_direction(row, self.plane(j)));
         let m = cell.vertices.len();
         if m == 0 {
             // The whole sphere (no neighbour) or a hemisphere (one).

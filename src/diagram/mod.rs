@@ -265,7 +265,7 @@ impl Diagram {
     pub fn bisector_normal(&self, i: u32, j: u32) -> Option<[f64; 3]> {
         let rows = self.planes.rows();
         let (a, b) = (rows.get(i as usize)?, rows.get(j as usize)?);
-        Some(crate::cap::normalise(bisector_normal(a, b)).unwrap_or([0.0; 3]))
+        Some(crate::cap::normalise(bisector_direction(a, b)).unwrap_or([0.0; 3]))
     }
 
     /// Laguerre Delaunay edges: pairs `i < j` of cells sharing an edge, sorted.
@@ -318,6 +318,33 @@ impl Diagram {
 pub(crate) fn bisector_normal(a: &Row, b: &Row) -> [f64; 3] {
     [0, 1, 2].map(|k| difference_of_products(a[k], b[3], b[k], a[3]))
 }
+
+/// The direction of [`bisector_normal`]`(a, b)`, as a vector of unspecified length (a power of
+/// two times it), accurate to a few ulps of its largest entry also when the rows are so nearly
+/// proportional that the plain products underflow (centres that differ in subnormal entries,
+/// with `t` next to 0 for radii next to 90 degrees: the plain normal then loses every digit or
+/// vanishes).
+///
+/// When the plain normal's largest entry is below [`TINY_NORMAL`], both rows are scaled by
+/// `2^500` (exact) and the normal is formed again. Rows of caps have entries of size at most
+/// about 1 and `t >= 2^-60` (radius below 90 degrees), so the scaled products stay below
+/// `2^1001`, and every nonzero product `c_k t`, a multiple of `2^-1074` times the ulp of `t`
+/// (`2^-112` at least), becomes a normal number: only the relative rounding of the products and
+/// of the difference remains.
+pub(crate) fn bisector_direction(a: &Row, b: &Row) -> [f64; 3] {
+    let plain = bisector_normal(a, b);
+    if plain.iter().any(|x| x.abs() >= TINY_NORMAL) {
+        return plain;
+    }
+    let up = |row: &Row| row.map(|x| x * ROW_SCALE);
+    bisector_normal(&up(a), &up(b))
+}
+
+/// Below this (`2^-900`) the largest entry of a bisector normal may carry an absolute error
+/// from underflow that is not small against it.
+const TINY_NORMAL: f64 = f64::from_bits((1023 - 900) << 52);
+/// `2^500`, the scale of both rows in [`bisector_direction`]'s second try.
+const ROW_SCALE: f64 = f64::from_bits((1023 + 500) << 52);
 
 /// `a b - c d` to within about 1.5 ulp (Kahan's algorithm with fused multiply-adds).
 pub(crate) fn difference_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {

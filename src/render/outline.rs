@@ -9,7 +9,7 @@
 //! for great-circle edges, within a relative area of about `SMALL_STEP^2 / 6` for circle arcs.
 
 use crate::cap::normalise;
-use crate::diagram::{bisector_normal, Diagram};
+use crate::diagram::{bisector_direction, Diagram};
 use crate::predicates::Row;
 use crate::union::Arc;
 use crate::vector::{cross, dot};
@@ -69,7 +69,7 @@ fn push_great_arc(out: &mut Vec<[f64; 3]>, a: [f64; 3], b: [f64; 3], w: [f64; 3]
 
 /// The unit normal of the bisector of generators `i` and `j`, pointing into `i`'s side.
 fn bisector_axis(diagram: &Diagram, i: u32, j: u32) -> [f64; 3] {
-    normalise(bisector_normal(diagram.plane(i), diagram.plane(j))).unwrap_or([0.0, 0.0, 1.0])
+    normalise(bisector_direction(diagram.plane(i), diagram.plane(j))).unwrap_or([0.0, 0.0, 1.0])
 }
 
 /// The outline of cell `i` (empty when the cell is empty; no ring for the whole sphere).
