@@ -28,14 +28,14 @@
 //! `phi` adds the sector `phi (1 - cos r)`. Nothing subtracts O(1) quantities, so the
 //! relative error is about `u / r` (the rounding of the points, `u = 2^-53`), not `u / r^2`.
 
-use crate::diagram::{bisector_normal, difference_of_products, Diagram};
+use crate::diagram::{bisector_direction, bisector_normal, difference_of_products, Diagram};
 use crate::predicates::{
-    cap_nonempty, circles_meet, compare_proximity, crossing_side, crossing_turn, plane_normal,
-    vertex_in_cap, Branch, Row, Sign, U,
+    cap_nonempty, circles_meet, compare_proximity, crossing_order, crossing_side, crossing_turn,
+    plane_normal, vertex_in_cap, Branch, Row, Sign, U,
 };
 use nalgebra::Vector3;
 use rustc_hash::FxHashMap;
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
 type V3 = Vector3<f64>;
 
@@ -629,7 +629,7 @@ fn boundary_piece(
     // The inward unit normal of the great circle of edge `k`.
     // (Scaled before normalising: for nearly equal rows its entries can be subnormal.)
     let edge_normal = |k: usize| {
-        let n = bisector_normal(row, diagram.plane(neighbors[k]));
+        let n = bisector_direction(row, diagram.plane(neighbors[k]));
         crate::cap::normalise(n).map(v3)
     };
     if let Some(first_entry) = list.iter().position(|e| e.branch == Branch::Minus) {
@@ -735,9 +735,20 @@ fn arc_angle(circle: &Circle, row: &Row, diagram: &Diagram, exit: &Event, entry:
     if angle > slack && angle < TAU - slack {
         return angle;
     }
-    // The decision below needs the true arc within pi / 2 of 0 or 2 pi, which holds when the
-    // slack is below pi / 4 (section 3.2).
-    let full = nearly_full(row, diagram.plane(exit.other), diagram.plane(entry.other));
+    let (j, k) = (diagram.plane(exit.other), diagram.plane(entry.other));
+    // `nearly_full` needs the true arc within pi / 2 of 0 or 2 pi, which holds when the slack
+    // is below pi / 4 (section 3.2). Larger slacks come only from circles near the resolution
+    // limit; there the exact order of the two crossings says on which side of pi the arc is.
+    let full = if slack < FRAC_PI_4 {
+        nearly_full(row, j, k)
+    } else {
+        match crossing_order(row, j, k) {
+            Sign::Positive => false,
+            Sign::Negative => true,
+            // Antipodal crossings (equal ones would be a vertex of the cell, section 3.2).
+            Sign::Zero => return PI,
+        }
+    };
     match full {
         true if angle < PI => TAU,
         false if angle > PI => 0.0,

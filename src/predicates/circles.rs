@@ -457,6 +457,105 @@ pub fn crossing_turn(a: &Row, b: &Row, branch: Branch, k: &Row) -> Sign {
     )
 }
 
+/// `p + s sqrt(r)` with `p` and `s` in one square root `sqrt(q)` (`q, r >= 0`).
+struct TwoRootForm<N> {
+    p: RootForm<N>,
+    s: RootForm<N>,
+    r: N,
+}
+
+impl TwoRootForm<Interval> {
+    fn sign(&self) -> Option<Sign> {
+        let value = |f: &RootForm<Interval>| f.a + f.b * f.q.sqrt();
+        (value(&self.p) + value(&self.s) * self.r.sqrt()).sign()
+    }
+}
+
+impl TwoRootForm<Exact> {
+    /// As [`RootForm::sign`], one level up: equal signs decide, else the sign of
+    /// `p^2 - s^2 r`, again a root form in `sqrt(q)`, says which term is larger.
+    fn sign(&self) -> Sign {
+        let sp = self.p.sign();
+        let ss = if self.r.sign() == Sign::Zero {
+            Sign::Zero
+        } else {
+            self.s.sign()
+        };
+        if ss == Sign::Zero || sp == ss {
+            return sp;
+        }
+        if sp == Sign::Zero {
+            return ss;
+        }
+        let (p, s, q, r) = (&self.p, &self.s, &self.p.q, &self.r);
+        let square =
+            |f: &RootForm<Exact>| f.a.clone() * f.a.clone() + f.b.clone() * f.b.clone() * q.clone();
+        let difference = RootForm {
+            a: square(p) - square(s) * r.clone(),
+            b: Exact::from_f64(2.0)
+                * (p.a.clone() * p.b.clone() - s.a.clone() * s.b.clone() * r.clone()),
+            q: q.clone(),
+        };
+        match difference.sign() {
+            Sign::Positive => sp,
+            Sign::Negative => ss,
+            Sign::Zero => Sign::Zero,
+        }
+    }
+}
+
+/// `D_j D_k det[c_a, x, y]` for the `Plus` crossing `x` of circles `a, j` and the `Minus`
+/// crossing `y` of circles `a, k`, as `p + s sqrt(Q_k)` with `p, s` in `sqrt(Q_j)`.
+///
+/// With `D_j x = alpha_j c_a + beta_j c_j + sqrt(Q_j) (c_a x c_j)` and `D_k y = alpha_k c_a +
+/// beta_k c_k - sqrt(Q_k) (c_a x c_k)` (see [`crossing_side_form`]), the terms along `c_a`
+/// vanish, and with `G = det[c_a, c_j, c_k]`, `H = |c_a|^2 (c_j . c_k) - (c_a . c_j)(c_a . c_k)`:
+/// `det[c_a, c_j, c_a x c_k] = H`, `det[c_a, c_a x c_j, c_k] = -H` and
+/// `det[c_a, c_a x c_j, c_a x c_k] = |c_a|^2 G`, so the value is
+/// `beta_j beta_k G - beta_k H sqrt(Q_j) - (beta_j H + |c_a|^2 G sqrt(Q_j)) sqrt(Q_k)`.
+fn crossing_order_form<N: Number>(a: &Row, j: &Row, k: &Row) -> TwoRootForm<N> {
+    let (ca, cj, ck) = (vector::<N>(a), vector::<N>(j), vector::<N>(k));
+    let (ta, tj, tk) = (N::from_f64(a[3]), N::from_f64(j[3]), N::from_f64(k[3]));
+    let aa = dot(&ca, &ca);
+    let aj = dot(&ca, &cj);
+    let ak = dot(&ca, &ck);
+    let beta_j = tj * aa.clone() - ta.clone() * aj.clone();
+    let beta_k = tk * aa.clone() - ta * ak.clone();
+    let g = dot(&ca, &cross(&cj, &ck));
+    let h = aa.clone() * dot(&cj, &ck) - aj * ak;
+    let (qj, qk) = (
+        crossing_discriminant::<N>(a, j),
+        crossing_discriminant::<N>(a, k),
+    );
+    TwoRootForm {
+        p: RootForm {
+            a: beta_j.clone() * beta_k.clone() * g.clone(),
+            b: -(beta_k * h.clone()),
+            q: qj.clone(),
+        },
+        s: RootForm {
+            a: -(beta_j * h),
+            b: -(aa * g),
+            q: qj,
+        },
+        r: qk,
+    }
+}
+
+/// The order along circle `a` of the `Plus` crossing `x` of circles `a, j` and the `Minus`
+/// crossing `y` of circles `a, k`: `sign(det[c_a, x, y])`, exact. `Positive` = `y` comes less
+/// than half a turn after `x`, counter-clockwise around `c_a` (seen from outside); `Negative` =
+/// more than half a turn after it; `Zero` = the same point or antipodal on circle `a`.
+///
+/// Requires circles `a, j` and `a, k` that meet, with centres not parallel to `c_a`.
+pub fn crossing_order(a: &Row, j: &Row, k: &Row) -> Sign {
+    if let Some(sign) = crossing_order_form::<Interval>(a, j, k).sign() {
+        return sign;
+    }
+    count_exact(Counter::Other);
+    crossing_order_form::<Exact>(a, j, k).sign()
+}
+
 /// `u . c - t |u|` as a root form.
 fn direction_form<N: Number>(u: &[f64; 3], a: &Row) -> RootForm<N> {
     let u = [0, 1, 2].map(|k| N::from_f64(u[k]));

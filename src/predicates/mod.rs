@@ -26,8 +26,8 @@ mod orient;
 mod proximity;
 
 pub use circles::{
-    cap_extent, cap_nonempty, caps_meet, circles_meet, crossing_side, crossing_turn,
-    direction_in_cap, same_direction, vertex_in_cap, Branch,
+    cap_extent, cap_nonempty, caps_meet, circles_meet, crossing_order, crossing_side,
+    crossing_turn, direction_in_cap, same_direction, vertex_in_cap, Branch,
 };
 pub use orient::{
     dual_point, orient3_minors_vanish, orient4, plane_normal, plane_normal_of_points, DualPoint,

@@ -7,7 +7,7 @@
 
 use super::*;
 use crate::cap::{Cap, RadiusUnit};
-use crate::predicates::crossing_side;
+use crate::predicates::{crossing_order, crossing_side};
 use num_bigint::BigInt;
 use num_traits::{ToPrimitive, Zero};
 use rand::{Rng, SeedableRng};
@@ -197,6 +197,7 @@ fn check_arc(a: &Row, j: &Row, k: &Row, tally: &mut Tally) {
     tally.add(difference, bound, || format!("{a:?} {j:?} {k:?}"));
     // Inside the window, the exact decision of `arc_angle` (for an exit outside cap `k`, as
     // in a cell) says the side the oracle says.
+    check_order(a, j, k, exact);
     let ambiguous = computed <= bound || computed >= TAU - bound;
     if ambiguous && crossing_side(a, j, Branch::Plus, k) != Sign::Positive {
         assert_eq!(
@@ -207,6 +208,26 @@ fn check_arc(a: &Row, j: &Row, k: &Row, tally: &mut Tally) {
         tally.decided += 1;
         tally.full += usize::from(exact < 0.0);
     }
+}
+
+/// `crossing_order` against the sign of the oracle's angle `exact` (in `(-pi, pi]`) from the
+/// `Plus` crossing of `a, j` to the `Minus` crossing of `a, k`, where that sign is clear of
+/// the oracle's own error.
+fn check_order(a: &Row, j: &Row, k: &Row, exact: f64) -> bool {
+    let clear = exact.abs() > 1e-300 && PI - exact.abs() > 1e-300;
+    if clear {
+        let expected = if exact > 0.0 {
+            Sign::Positive
+        } else {
+            Sign::Negative
+        };
+        assert_eq!(
+            crossing_order(a, j, k),
+            expected,
+            "exact angle {exact:e}: {a:?} {j:?} {k:?}"
+        );
+    }
+    clear
 }
 
 fn unit(rng: &mut ChaCha8Rng) -> V3 {
@@ -311,4 +332,63 @@ fn arcs_between_nearly_concurrent_crossings_are_within_their_bound() {
         tally.worst,
         tally.worst_case
     );
+}
+
+/// A circle far below the resolution limit, `|c|^2 - t^2 = 2^-94` exactly (radius about 7e-15
+/// rad), crossed by circles through points of it: the computed crossings carry errors of the
+/// order of the circle itself, so `arc_angle` cannot use the window argument and decides the
+/// side of pi by `crossing_order` alone. Its sign must be the oracle's on every arc, in every
+/// axis-aligned frame (permutations and reflections keep the rows exact).
+#[test]
+fn crossings_on_a_circle_below_the_resolution_limit_are_ordered_exactly() {
+    let mut rng = ChaCha8Rng::seed_from_u64(407);
+    let t = 1.0f64.next_down();
+    let base: Row = [t, f64::from_bits((1023 - 47) << 52), 0.0, t];
+    let (mut checked, mut large_slack, mut negative, mut exact_stage) = (0, 0, 0, 0);
+    for permutation in [[0, 1, 2], [1, 2, 0], [2, 0, 1]] {
+        for flip in [1.0, -1.0] {
+            let mut a = [0.0; 4];
+            for (k, &p) in permutation.iter().enumerate() {
+                a[p] = base[k];
+            }
+            a[permutation[0]] *= flip;
+            a[3] = t;
+            let circle = Circle::of(&a);
+            large_slack += usize::from(2.0 * circle.point_slack() >= FRAC_PI_4);
+            let o = circle.axis;
+            let e1 = frame(&o, &mut rng);
+            let through = |phi: f64, rng: &mut ChaCha8Rng| {
+                let p = around(&o, &e1, phi, circle.sin_r.asin());
+                let r = RADII[rng.gen_range(1..RADII.len())];
+                row(&around(&p, &frame(&p, rng), 0.0, r), r)
+            };
+            for _ in 0..40 {
+                let j = through(rng.gen_range(0.0..TAU), &mut rng);
+                let k = through(rng.gen_range(0.0..TAU), &mut rng);
+                if circles_meet(&a, &j) != Sign::Positive || circles_meet(&a, &k) != Sign::Positive
+                {
+                    continue;
+                }
+                let (exact_x, o) = oracle_crossing(&a, &j, Branch::Plus);
+                let (exact_e, _) = oracle_crossing(&a, &k, Branch::Minus);
+                let exact = oracle_turn(&o, &exact_x, &exact_e);
+                let (clear, counts) = crate::predicates::counted(|| check_order(&a, &j, &k, exact));
+                if clear {
+                    checked += 1;
+                    negative += usize::from(exact < 0.0);
+                    exact_stage += usize::from(counts.other > 0);
+                }
+            }
+        }
+    }
+    assert_eq!(
+        large_slack, 6,
+        "the circle is below the window argument's reach"
+    );
+    assert!(
+        checked > 100 && negative > 10 && negative < checked - 10,
+        "{checked} arcs checked, {negative} of them more than half a turn"
+    );
+    // The interval stage cannot decide them all: the exact stage was checked too.
+    assert!(exact_stage > 0, "no arc reached the exact stage");
 }
