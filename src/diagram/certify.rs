@@ -159,15 +159,13 @@ impl ClaimedDiagram {
         let n = self.len();
         let v = self.vertices.len();
         let in_range = n == planes.len()
-            && self.cell_vertices.iter().all(|&w| (w as usize) < v)
-            && self.cell_neighbors.iter().all(|&j| (j as usize) < n)
-            && self.edges.iter().all(|e| {
-                e.cells[0] < e.cells[1]
-                    && e.cells.iter().all(|&c| (c as usize) < n)
-                    && e.vertices
-                        .is_none_or(|ends| ends.iter().all(|&w| (w as usize) < v))
-            })
-            && self.duplicates.iter().flatten().all(|&k| (k as usize) < n);
+            && renumberable(
+                (n, v),
+                &self.cell_vertices,
+                &self.cell_neighbors,
+                &self.edges,
+                &self.duplicates,
+            );
         if !in_range {
             return None;
         }
@@ -214,7 +212,7 @@ impl ClaimedDiagram {
                 }
             }),
             nonempty: order.iter().map(|&g| self.nonempty[g as usize]).collect(),
-            edges: renumbered_edges(&self.edges, &new_cell, &new_vertex),
+            edges: renumbered_edges(&self.edges, &new_cell, Some(&new_vertex)),
             duplicates: self
                 .duplicates
                 .iter()
@@ -227,13 +225,45 @@ impl ClaimedDiagram {
     }
 }
 
-/// The edges under new cell and vertex numbers, sorted by cells (a counting sort on the first
-/// cell, then the few edges of each cell), endpoints counter-clockwise around the new smaller
-/// cell. Indices must be in range and every edge's cells distinct.
-fn renumbered_edges(edges: &[Edge], new_cell: &[u32], new_vertex: &[u32]) -> Vec<Edge> {
+/// Whether a claim with `n` cells and `v` vertices can be renumbered: every index in range
+/// and every edge's cells increasing (renumbering would hide a violation of either).
+fn renumberable(
+    (n, v): (usize, usize),
+    cell_vertices: &[u32],
+    cell_neighbors: &[u32],
+    edges: &[Edge],
+    duplicates: &[[u32; 2]],
+) -> bool {
+    cell_vertices.iter().all(|&w| (w as usize) < v)
+        && cell_neighbors.iter().all(|&j| (j as usize) < n)
+        && edges.iter().all(|e| {
+            e.cells[0] < e.cells[1]
+                && e.cells.iter().all(|&c| (c as usize) < n)
+                && e.vertices
+                    .is_none_or(|ends| ends.iter().all(|&w| (w as usize) < v))
+        })
+        && duplicates.iter().flatten().all(|&k| (k as usize) < n)
+}
+
+/// Whether `offsets` are the offsets of `n` consecutive ranges covering a table of `len`.
+fn ranges_of(offsets: &[u32], n: usize, len: usize) -> bool {
+    offsets.len() == n + 1
+        && offsets[0] == 0
+        && offsets.windows(2).all(|w| w[0] <= w[1])
+        && offsets[n] as usize == len
+}
+
+/// The edges under new cell numbers and new vertex numbers (`None`: the same), sorted by
+/// cells (a counting sort on the first cell, then the few edges of each cell), endpoints
+/// counter-clockwise around the new smaller cell. Indices must be in range and every edge's
+/// cells distinct.
+fn renumbered_edges(edges: &[Edge], new_cell: &[u32], new_vertex: Option<&[u32]>) -> Vec<Edge> {
     let renumber = |e: &Edge| {
         let [a, b] = e.cells.map(|c| new_cell[c as usize]);
-        let ends = e.vertices.map(|ends| ends.map(|w| new_vertex[w as usize]));
+        let ends = e.vertices.map(|ends| match new_vertex {
+            Some(new_vertex) => ends.map(|w| new_vertex[w as usize]),
+            None => ends,
+        });
         // Endpoints run counter-clockwise around the smaller cell, which may now be the other.
         if a < b {
             Edge {
@@ -291,7 +321,84 @@ impl Diagram {
     /// An exact certificate that this is the diagram of `caps` (see the module
     /// documentation), with the default coordinate tolerance.
     pub fn certify(&self, caps: &[Cap]) -> Certificate {
-        ClaimedDiagram::from(self).certify(caps, DEFAULT_TOLERANCE)
+        self.certify_with(caps, SPATIAL_ORDER_FROM)
+    }
+
+    /// [`Diagram::certify`]; diagrams of at least `spatial_from` cells are first checked as
+    /// stored (see [`Diagram::claim_as_stored`]), and only when that fails again as
+    /// [`ClaimedDiagram::certify`] checks any claim, for the messages to name the generators.
+    fn certify_with(&self, caps: &[Cap], spatial_from: usize) -> Certificate {
+        if self.len() >= spatial_from {
+            let planes = Planes::new(caps);
+            let owner: Vec<u32> = (0..planes.len() as u32).map(|k| planes.owner(k)).collect();
+            if let Some((claim, rows, owner)) = self.claim_as_stored(&planes, &owner) {
+                let certificate = Checker::new(&claim, rows, owner, DEFAULT_TOLERANCE, true).run();
+                if certificate.is_certified() {
+                    return certificate;
+                }
+            }
+        }
+        ClaimedDiagram::from(self).certify_with(caps, DEFAULT_TOLERANCE, usize::MAX)
+    }
+
+    /// This diagram as a claim numbered as it is stored: cell `p` is the generator stored at
+    /// position `p` (a Hilbert-curve order of the distinct caps, then the duplicates), its
+    /// vertices keep their numbers (the order in which the cells in that order first meet
+    /// them), with the rows of `planes` and the owner table renumbered alike. This is what
+    /// [`ClaimedDiagram::in_spatial_order`] makes of any claim, without its two sorts: the
+    /// numbering decides only the speed, and the claim is checked in full whatever it is.
+    /// `None` when the storage is not a permutation of consistent ranges, an index is out of
+    /// range, an edge's cells are not increasing or `planes` has another length.
+    fn claim_as_stored(
+        &self,
+        planes: &Planes,
+        owner: &[u32],
+    ) -> Option<(ClaimedDiagram, Vec<Row>, Vec<u32>)> {
+        let n = self.len();
+        if planes.len() != n || self.cell_position.len() != n {
+            return None;
+        }
+        let mut order = vec![u32::MAX; n];
+        for (g, &p) in self.cell_position.iter().enumerate() {
+            let slot = order.get_mut(p as usize)?;
+            if *slot != u32::MAX {
+                return None;
+            }
+            *slot = g as u32;
+        }
+        let new_cell = &self.cell_position;
+        let consistent = ranges_of(&self.cell_offsets, n, self.cell_vertices.len())
+            && ranges_of(&self.neighbor_offsets, n, self.cell_neighbors.len())
+            && renumberable(
+                (n, self.vertices.len()),
+                &self.cell_vertices,
+                &self.cell_neighbors,
+                &self.edges,
+                &[],
+            );
+        let duplicates = self.duplicates();
+        if !consistent || duplicates.iter().flatten().any(|&k| k as usize >= n) {
+            return None;
+        }
+        let neighbors = &self.cell_neighbors;
+        let claim = ClaimedDiagram {
+            vertices: self.vertices.clone(),
+            vertex_offsets: self.cell_offsets.clone(),
+            cell_vertices: self.cell_vertices.clone(),
+            neighbor_offsets: self.neighbor_offsets.clone(),
+            cell_neighbors: map_indices(neighbors.len(), CHUNK, |s| {
+                new_cell[neighbors[s] as usize]
+            }),
+            nonempty: order.iter().map(|&g| self.nonempty[g as usize]).collect(),
+            edges: renumbered_edges(&self.edges, new_cell, None),
+            duplicates: duplicates
+                .iter()
+                .map(|pair| pair.map(|k| new_cell[k as usize]))
+                .collect(),
+        };
+        let rows = map_indices(n, CHUNK, |l| *planes.row(order[l]));
+        let owner = map_indices(n, CHUNK, |l| new_cell[owner[order[l] as usize] as usize]);
+        Some((claim, rows, owner))
     }
 }
 
@@ -1592,9 +1699,58 @@ mod tests {
                 let planes = Planes::new(&caps);
                 let owner: Vec<u32> = (0..caps.len() as u32).map(|i| planes.owner(i)).collect();
                 if let Some((claim, rows, owner)) = c.in_spatial_order(&planes, &owner) {
-                    let alone = Checker::new(&claim, rows, owner, 1e-9, true).run();
+                    let alone = Checker::new(&claim, rows, owner, DEFAULT_TOLERANCE, true).run();
                     assert_eq!(alone.is_certified(), k == 0, "seed {seed}, claim {k}");
                     assert_eq!(alone.counts.hidden, direct.counts.hidden);
+                } else {
+                    assert_eq!(k, 4, "only the reversed edge is refused");
+                }
+            }
+        }
+    }
+
+    /// A diagram checked as stored gives the verdict, counts and messages of the same diagram
+    /// checked as given, on correct diagrams and on corrupted ones (a moved vertex, a dropped
+    /// cell, swapped neighbours, an edge with its cells reversed, other caps).
+    #[test]
+    fn the_stored_order_changes_no_verdict() {
+        for (seed, largest) in [(1, 0.0), (2, 0.3), (3, 1.4)] {
+            let caps = caps(seed, 500, largest);
+            let diagram = crate::diagram(&caps, Method::Hull).unwrap();
+            let mut other_caps = caps.clone();
+            // Cap 7 grown to nearly a hemisphere: its cell is then far larger.
+            other_caps[7] =
+                Cap::from_vector(caps[7].direction(), 1.55, RadiusUnit::Radians).unwrap();
+            let mut cases = vec![(diagram.clone(), &caps)];
+            let mut moved = diagram.clone();
+            moved.vertices[3][1] += 1e-3;
+            cases.push((moved, &caps));
+            let mut dropped = diagram.clone();
+            let first = dropped.nonempty.iter().position(|&b| b).unwrap();
+            dropped.nonempty[first] = false;
+            cases.push((dropped, &caps));
+            let mut swapped = diagram.clone();
+            swapped.cell_neighbors.swap(0, 1);
+            cases.push((swapped, &caps));
+            let mut reversed = diagram.clone();
+            reversed.edges[0].cells.reverse();
+            cases.push((reversed, &caps));
+            cases.push((diagram.clone(), &other_caps));
+            for (k, (d, caps)) in cases.iter().enumerate() {
+                let given =
+                    ClaimedDiagram::from(d).certify_with(caps, DEFAULT_TOLERANCE, usize::MAX);
+                let stored = d.certify_with(caps, 0);
+                assert_eq!(given.is_certified(), k == 0, "seed {seed}, case {k}");
+                assert_eq!(stored.is_certified(), k == 0, "seed {seed}, case {k}");
+                assert_eq!(given.counts, stored.counts);
+                assert_eq!(given.violations(), stored.violations());
+                // The stored run itself (before any fallback) agrees on the verdict.
+                let planes = Planes::new(caps);
+                let owner: Vec<u32> = (0..caps.len() as u32).map(|i| planes.owner(i)).collect();
+                if let Some((claim, rows, owner)) = d.claim_as_stored(&planes, &owner) {
+                    let alone = Checker::new(&claim, rows, owner, DEFAULT_TOLERANCE, true).run();
+                    assert_eq!(alone.is_certified(), k == 0, "seed {seed}, case {k}");
+                    assert_eq!(alone.counts.hidden, given.counts.hidden);
                 } else {
                     assert_eq!(k, 4, "only the reversed edge is refused");
                 }
