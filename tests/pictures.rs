@@ -318,3 +318,54 @@ fn explain_picture_of_many_caps_has_no_labels_and_says_so() {
     assert!(!has_label(&svg, "v0") && !has_label(&svg, "0"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn explain_picture_takes_its_width_and_viewing_direction() {
+    let dir = scratch("explain-options");
+    let input = six_caps(&dir);
+    let input = input.to_str().unwrap();
+    let draw = |name: &str, options: &[&str]| {
+        let picture = dir.join(name);
+        let mut args = vec![
+            "-q",
+            "explain",
+            input,
+            "--picture",
+            picture.to_str().unwrap(),
+        ];
+        args.extend_from_slice(options);
+        let out = slvd(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(&picture).unwrap()
+    };
+    let default = draw("default.svg", &[]);
+    assert!(default.contains(r#"width="1800""#));
+    let narrow = draw("narrow.svg", &["--size", "900"]);
+    assert!(narrow.starts_with(r#"<svg xmlns="http://www.w3.org/2000/svg" width="900""#));
+    // Seen from the south pole instead of from above the caps, the drawing changes; the same
+    // direction given twice draws the same picture.
+    let south = draw("south.svg", &["--centre", "0,-90"]);
+    assert_ne!(south, default);
+    assert_eq!(south, draw("south-again.svg", &["--centre", "0,-90"]));
+    // Bad values and options without --picture are usage errors that write nothing.
+    let bad = dir.join("bad.svg");
+    let bad = bad.to_str().unwrap();
+    for options in [
+        vec!["--picture", bad, "--size", "300"],
+        vec!["--picture", bad, "--centre", "10"],
+        vec!["--size", "900"],
+        vec!["--centre", "0,-90"],
+    ] {
+        let mut args = vec!["explain", input];
+        args.extend_from_slice(&options);
+        let out = slvd(&args);
+        assert_eq!(out.status.code(), Some(2), "{options:?}");
+        assert!(out.stdout.is_empty(), "{options:?}");
+    }
+    assert!(!dir.join("bad.svg").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

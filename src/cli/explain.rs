@@ -8,7 +8,8 @@
 //! cell) with a dual point inside or on the hull. The left column comes from the clip
 //! diagram, the right one from the hull diagram; pairs are matched by their sets of caps.
 //! `--picture OUT` also draws the two polytopes and the sphere between them
-//! ([`render::polytopes_svg`]), as SVG or PNG by the extension of `OUT`.
+//! ([`render::polytopes_svg`]), as SVG or PNG by the extension of `OUT`, with its width and
+//! viewing direction set by `--size` and `--centre`.
 
 use super::{construct, print, Failure};
 use spherical_laguerre::io::CapTable;
@@ -22,9 +23,6 @@ use std::process::ExitCode;
 
 /// The largest input `explain` accepts: its output is meant to be read.
 const MAX_CAPS: usize = 200;
-
-/// Width of the picture of `--picture`, in pixels.
-const PICTURE_WIDTH: u32 = 1800;
 
 /// The file format of `--picture OUT`, chosen by its extension.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -51,10 +49,16 @@ impl PictureKind {
     }
 }
 
-pub(crate) fn run(
-    table: &CapTable,
-    picture: Option<(&Path, PictureKind)>,
-) -> Result<ExitCode, Failure> {
+/// Where and how `--picture` draws: the file, its format, the width in pixels and the
+/// direction it is seen from (`None`: the default of [`render::polytopes_svg`]).
+pub(crate) struct PictureRequest<'a> {
+    pub(crate) path: &'a Path,
+    pub(crate) kind: PictureKind,
+    pub(crate) width: u32,
+    pub(crate) towards: Option<[f64; 3]>,
+}
+
+pub(crate) fn run(table: &CapTable, picture: Option<PictureRequest>) -> Result<ExitCode, Failure> {
     if table.caps.len() > MAX_CAPS {
         return Err(Failure::Usage(format!(
             "explain is meant for small inputs (at most {MAX_CAPS} caps, this one has {}); \
@@ -64,15 +68,15 @@ pub(crate) fn run(
     }
     let (clip, _, _) = construct(&table.caps, Method::Clip);
     let (hull, _, _) = construct(&table.caps, Method::Hull);
-    if let Some((path, kind)) = picture {
-        let svg = render::polytopes_svg(&clip, &hull, PICTURE_WIDTH);
-        let bytes = match kind {
+    if let Some(picture) = picture {
+        let svg = render::polytopes_svg(&clip, &hull, picture.width, picture.towards);
+        let bytes = match picture.kind {
             PictureKind::Svg => svg.into_bytes(),
             PictureKind::Png => {
                 render::png(&svg).map_err(|e| Failure::Usage(format!("cannot draw: {e}")))?
             }
         };
-        write_whole(path, &bytes)?;
+        write_whole(picture.path, &bytes)?;
     }
     print(&explain(&clip, &hull))?;
     Ok(ExitCode::SUCCESS)

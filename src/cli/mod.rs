@@ -99,6 +99,18 @@ enum Command {
         /// labels, to this file (`.svg` or `.png`).
         #[arg(long, value_name = "OUT")]
         picture: Option<PathBuf>,
+        /// Width of the picture in pixels (600 to 20000).
+        #[arg(long, default_value_t = 1800, requires = "picture")]
+        size: u32,
+        /// Direction the picture is seen from, `LON,LAT` in degrees (default: obliquely
+        /// from above the mean direction of the cap centres).
+        #[arg(
+            long,
+            value_name = "LON,LAT",
+            allow_hyphen_values = true,
+            requires = "picture"
+        )]
+        centre: Option<String>,
     },
     /// Locate query points: CSV `cell,inside`, one row per point (the owning generator, and
     /// whether the point lies in the union of the caps).
@@ -380,13 +392,23 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             let table = input.read()?;
             check::run(&input.input, &table)
         }
-        Command::Explain { input, picture } => {
-            let kind = picture
-                .as_deref()
-                .map(explain::PictureKind::of)
-                .transpose()?;
+        Command::Explain {
+            input,
+            picture,
+            size,
+            centre,
+        } => {
+            let request = match picture.as_deref() {
+                None => None,
+                Some(path) => Some(explain::PictureRequest {
+                    path,
+                    kind: explain::PictureKind::of(path)?,
+                    width: picture::checked_size(size, 600)?,
+                    towards: picture::centre_option(centre.as_deref())?,
+                }),
+            };
             let table = input.read()?;
-            explain::run(&table, picture.as_deref().zip(kind))
+            explain::run(&table, request)
         }
         Command::Locate {
             input,

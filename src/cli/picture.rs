@@ -47,20 +47,8 @@ pub(crate) struct PictureArgs {
 impl PictureArgs {
     /// The settings these options ask for.
     pub(crate) fn picture(&self) -> Result<Picture, Failure> {
-        let centre = match &self.centre {
-            None => None,
-            Some(text) => Some(parse_centre(text).ok_or_else(|| {
-                Failure::Usage(format!(
-                    "--centre {text}: expected LON,LAT in degrees (latitude within [-90, 90])"
-                ))
-            })?),
-        };
-        if !(200..=20000).contains(&self.size) {
-            return Err(Failure::Usage(format!(
-                "--size {}: expected a width from 200 to 20000 pixels",
-                self.size
-            )));
-        }
+        let centre = centre_option(self.centre.as_deref())?;
+        checked_size(self.size, 200)?;
         let layers = match &self.layers {
             None => Layers::default(),
             Some(list) => Layers {
@@ -82,6 +70,29 @@ impl PictureArgs {
             layers,
             title: None,
         })
+    }
+}
+
+/// The direction `--centre LON,LAT` names (`None` when the option is absent).
+pub(crate) fn centre_option(text: Option<&str>) -> Result<Option<[f64; 3]>, Failure> {
+    let Some(text) = text else {
+        return Ok(None);
+    };
+    parse_centre(text).map(Some).ok_or_else(|| {
+        Failure::Usage(format!(
+            "--centre {text}: expected LON,LAT in degrees (latitude within [-90, 90])"
+        ))
+    })
+}
+
+/// `--size`, when it is a width from `smallest` to 20000 pixels.
+pub(crate) fn checked_size(size: u32, smallest: u32) -> Result<u32, Failure> {
+    if (smallest..=20000).contains(&size) {
+        Ok(size)
+    } else {
+        Err(Failure::Usage(format!(
+            "--size {size}: expected a width from {smallest} to 20000 pixels"
+        )))
     }
 }
 

@@ -715,10 +715,18 @@ fn text(svg: &mut String, x: f64, y: f64, size: f64, anchor: &str, weight: &str,
 }
 
 /// The SVG document of the teaching picture for the clip diagram `clip` (Algorithm 1) and the
-/// hull diagram `hull` (Algorithm 2) of the same caps, `width` pixels wide.
-pub fn polytopes_svg(clip: &Diagram, hull: &Diagram, width: u32) -> String {
+/// hull diagram `hull` (Algorithm 2) of the same caps, `width` pixels wide (at least 600),
+/// seen from the unit direction `towards` (`None`: obliquely from above the mean direction
+/// of the caps' centres).
+pub fn polytopes_svg(
+    clip: &Diagram,
+    hull: &Diagram,
+    width: u32,
+    towards: Option<[f64; 3]>,
+) -> String {
     let width = f64::from(width.max(600));
-    let teaching = Teaching::new(clip, hull, viewing_direction(clip));
+    let towards = towards.unwrap_or_else(|| viewing_direction(clip));
+    let teaching = Teaching::new(clip, hull, towards);
     let font = (width / 110.0).clamp(10.0, 20.0);
     let header = 4.2 * font;
     let side = width / 3.0;
