@@ -208,10 +208,10 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     place_cells(diagram, &generators, offsets.len() - 1);
     let index = FacetIndex::new(&offsets, &corners);
     let first_slot = count_corners(diagram, &generators, &index);
-    let facet_of_vertex = walk_cells(diagram, &generators, &index, &across, &first_slot);
+    let spanning_corners = walk_cells(diagram, &generators, &index, &across, &first_slot);
     drop(first_slot);
-    place_vertices(diagram, &generators, &index, &facet_of_vertex);
-    drop(facet_of_vertex);
+    place_vertices(diagram, &generators, &spanning_corners);
+    drop(spanning_corners);
     measure_cells(diagram, &generators);
     let edge_count = corners.len() / 2;
     drop(index);
@@ -376,21 +376,22 @@ impl<'a> FacetIndex<'a> {
 
 /// Walk every non-empty cell counter-clockwise around its point, facet to facet across the hull
 /// edges, writing its vertices and neighbours; a facet becomes a vertex, numbered in order,
-/// when the walk first meets it. Returns the facet of each vertex (its position is computed
-/// afterwards, by [`place_vertices`]).
+/// when the walk first meets it. Returns the [`spanning_corners`] of each vertex's facet, taken
+/// while the walk has the facet at hand (its position is computed afterwards, by
+/// [`place_vertices`], which then reads them in order).
 fn walk_cells(
     diagram: &mut Diagram,
     generators: &[u32],
     index: &FacetIndex,
     across: &[u32],
     first_slot: &[u32],
-) -> Vec<u32> {
+) -> Vec<[u32; 3]> {
     let corners = index.corners;
     diagram.cell_vertices = Vec::with_capacity(corners.len());
     diagram.cell_neighbors = Vec::with_capacity(corners.len());
     let facet_count = index.offsets.len() - 1;
     let mut vertex_of = vec![UNSET; facet_count];
-    let mut facet_of_vertex = Vec::with_capacity(facet_count);
+    let mut spanning = Vec::with_capacity(facet_count);
     for (l, &start_slot) in first_slot.iter().enumerate() {
         if start_slot == UNSET {
             continue;
@@ -403,8 +404,8 @@ fn walk_cells(
         for _ in cell {
             let facet = index.range(f);
             if vertex_of[f as usize] == UNSET {
-                vertex_of[f as usize] = facet_of_vertex.len() as u32;
-                facet_of_vertex.push(f);
+                vertex_of[f as usize] = spanning.len() as u32;
+                spanning.push(spanning_corners(&corners[facet.clone()]));
             }
             // The corner before l in facet f: the hull edge (previous -> l) leads to the next
             // facet counter-clockwise around l, across the Voronoi edge between the cells of l
@@ -432,7 +433,7 @@ fn walk_cells(
         );
     }
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
-    facet_of_vertex
+    spanning
 }
 
 /// Facets per parallel task of [`place_vertices`].
@@ -440,41 +441,30 @@ const VERTICES_PER_TASK: usize = 4096;
 
 /// The position of every vertex, the outward unit normal of its facet, vertex by vertex in
 /// parallel (the walk fixed their numbers), into the table [`place_cells`] reserved.
-fn place_vertices(
-    diagram: &mut Diagram,
-    generators: &[u32],
-    index: &FacetIndex,
-    facet_of_vertex: &[u32],
-) {
+fn place_vertices(diagram: &mut Diagram, generators: &[u32], spanning: &[[u32; 3]]) {
     let points: Vec<DualPoint> =
         crate::parallel::map_indices(generators.len(), VERTICES_PER_TASK, |l| {
             dual_point(diagram.plane(generators[l]))
         });
     let mut vertices = std::mem::take(&mut diagram.vertices);
-    vertices.resize(facet_of_vertex.len(), [0.0; 3]);
+    vertices.resize(spanning.len(), [0.0; 3]);
     crate::parallel::fill(&mut vertices, VERTICES_PER_TASK, |v, vertex| {
-        let facet = index.range(facet_of_vertex[v]);
-        *vertex = facet_normal(diagram, generators, &points, &index.corners[facet]);
+        let [a, b, c] = spanning[v].map(|l| l as usize);
+        let rows = || [a, b, c].map(|l| *diagram.plane(generators[l]));
+        *vertex = plane_normal_of_points([&points[a], &points[b], &points[c]], rows)
+            .expect("bug: a facet's corners are collinear");
     });
     diagram.vertices = vertices;
 }
 
-/// The Voronoi vertex of the facet with corners `facet` (local ids): its outward unit normal,
-/// from three corners spread around it, counted from its smallest corner (so that the rounded
-/// normal does not depend on where the list starts).
-fn facet_normal(
-    diagram: &Diagram,
-    generators: &[u32],
-    points: &[DualPoint],
-    facet: &[u32],
-) -> [f64; 3] {
+/// Three corners spread around a facet (local ids, counter-clockwise), counted from its
+/// smallest corner, whose plane through their dual points gives the facet's normal, the
+/// Voronoi vertex. Counting from the smallest corner makes the rounded normal independent of
+/// where the facet's list starts.
+fn spanning_corners(facet: &[u32]) -> [u32; 3] {
     let m = facet.len();
     let first = smallest_corner(facet);
-    let corner = |k: usize| facet[(first + k * m / 3) % m] as usize;
-    let (a, b, c) = (corner(0), corner(1), corner(2));
-    let rows = || [a, b, c].map(|l| *diagram.plane(generators[l]));
-    plane_normal_of_points([&points[a], &points[b], &points[c]], rows)
-        .expect("bug: a facet's corners are collinear")
+    [0, 1, 2].map(|k| facet[(first + k * m / 3) % m])
 }
 
 /// The cell areas, cell by cell in parallel (the walk fixed everything they read).
