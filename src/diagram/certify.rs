@@ -132,7 +132,7 @@ impl ClaimedDiagram {
     /// that fails again as given, for the messages to name the given numbers.
     fn certify_with(&self, caps: &[Cap], tolerance: f64, spatial_from: usize) -> Certificate {
         let planes = Planes::new(caps);
-        let owner: Vec<u32> = (0..planes.len() as u32).map(|k| planes.owner(k)).collect();
+        let owner = owner_table(&planes);
         if self.len() >= spatial_from {
             if let Some((claim, rows, owner)) = self.in_spatial_order(&planes, &owner) {
                 let certificate = Checker::new(&claim, rows, owner, tolerance, true).run();
@@ -213,14 +213,9 @@ impl ClaimedDiagram {
             }),
             nonempty: order.iter().map(|&g| self.nonempty[g as usize]).collect(),
             edges: renumbered_edges(&self.edges, &new_cell, Some(&new_vertex)),
-            duplicates: self
-                .duplicates
-                .iter()
-                .map(|pair| pair.map(|k| new_cell[k as usize]))
-                .collect(),
+            duplicates: renumbered_pairs(&self.duplicates, &new_cell),
         };
-        let rows = map_indices(n, CHUNK, |l| *planes.row(order[l]));
-        let owner = map_indices(n, CHUNK, |l| new_cell[owner[order[l] as usize] as usize]);
+        let (rows, owner) = renumbered_rows(planes, owner, &order, &new_cell);
         Some((claim, rows, owner))
     }
 }
@@ -243,6 +238,33 @@ fn renumberable(
                     .is_none_or(|ends| ends.iter().all(|&w| (w as usize) < v))
         })
         && duplicates.iter().flatten().all(|&k| (k as usize) < n)
+}
+
+/// The rows of `planes` and the owner table `owner` under a claim's new cell numbers: entry
+/// `l` for the generator `order[l]`, owners renumbered by `new_cell` (its inverse).
+fn renumbered_rows(
+    planes: &Planes,
+    owner: &[u32],
+    order: &[u32],
+    new_cell: &[u32],
+) -> (Vec<Row>, Vec<u32>) {
+    let n = order.len();
+    let rows = map_indices(n, CHUNK, |l| *planes.row(order[l]));
+    let owner = map_indices(n, CHUNK, |l| new_cell[owner[order[l] as usize] as usize]);
+    (rows, owner)
+}
+
+/// Pairs of cells under new cell numbers.
+fn renumbered_pairs(pairs: &[[u32; 2]], new_cell: &[u32]) -> Vec<[u32; 2]> {
+    pairs
+        .iter()
+        .map(|pair| pair.map(|k| new_cell[k as usize]))
+        .collect()
+}
+
+/// The generator that owns each plane's cell (itself, or the first of its duplicates).
+fn owner_table(planes: &Planes) -> Vec<u32> {
+    (0..planes.len() as u32).map(|k| planes.owner(k)).collect()
 }
 
 /// Whether `offsets` are the offsets of `n` consecutive ranges covering a table of `len`.
@@ -330,7 +352,7 @@ impl Diagram {
     fn certify_with(&self, caps: &[Cap], spatial_from: usize) -> Certificate {
         if self.len() >= spatial_from {
             let planes = Planes::new(caps);
-            let owner: Vec<u32> = (0..planes.len() as u32).map(|k| planes.owner(k)).collect();
+            let owner = owner_table(&planes);
             if let Some((claim, rows, owner)) = self.claim_as_stored(&planes, &owner) {
                 let certificate = Checker::new(&claim, rows, owner, DEFAULT_TOLERANCE, true).run();
                 if certificate.is_certified() {
@@ -391,13 +413,9 @@ impl Diagram {
             }),
             nonempty: order.iter().map(|&g| self.nonempty[g as usize]).collect(),
             edges: renumbered_edges(&self.edges, new_cell, None),
-            duplicates: duplicates
-                .iter()
-                .map(|pair| pair.map(|k| new_cell[k as usize]))
-                .collect(),
+            duplicates: renumbered_pairs(&duplicates, new_cell),
         };
-        let rows = map_indices(n, CHUNK, |l| *planes.row(order[l]));
-        let owner = map_indices(n, CHUNK, |l| new_cell[owner[order[l] as usize] as usize]);
+        let (rows, owner) = renumbered_rows(planes, owner, &order, new_cell);
         Some((claim, rows, owner))
     }
 }
@@ -1691,13 +1709,15 @@ mod tests {
             for (k, c) in corrupted.iter().enumerate() {
                 let direct = c.certify_with(&caps, DEFAULT_TOLERANCE, usize::MAX);
                 let spatial = c.certify_with(&caps, DEFAULT_TOLERANCE, 0);
-                assert_eq!(direct.is_certified(), k == 0, "seed {seed}, claim {k}");
-                assert_eq!(spatial.is_certified(), k == 0, "seed {seed}, claim {k}");
-                assert_eq!(direct.counts, spatial.counts);
-                assert_eq!(direct.violations(), spatial.violations());
+                assert_same_verdict(
+                    &direct,
+                    &spatial,
+                    k == 0,
+                    &format!("seed {seed}, claim {k}"),
+                );
                 // The spatial run itself (before any fallback) agrees on the verdict.
                 let planes = Planes::new(&caps);
-                let owner: Vec<u32> = (0..caps.len() as u32).map(|i| planes.owner(i)).collect();
+                let owner = owner_table(&planes);
                 if let Some((claim, rows, owner)) = c.in_spatial_order(&planes, &owner) {
                     let alone = Checker::new(&claim, rows, owner, DEFAULT_TOLERANCE, true).run();
                     assert_eq!(alone.is_certified(), k == 0, "seed {seed}, claim {k}");
@@ -1707,6 +1727,14 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Both certificates have the verdict `certified`, and the same counts and messages.
+    fn assert_same_verdict(first: &Certificate, second: &Certificate, certified: bool, case: &str) {
+        assert_eq!(first.is_certified(), certified, "{case}");
+        assert_eq!(second.is_certified(), certified, "{case}");
+        assert_eq!(first.counts, second.counts, "{case}");
+        assert_eq!(first.violations(), second.violations(), "{case}");
     }
 
     /// A diagram checked as stored gives the verdict, counts and messages of the same diagram
@@ -1740,13 +1768,10 @@ mod tests {
                 let given =
                     ClaimedDiagram::from(d).certify_with(caps, DEFAULT_TOLERANCE, usize::MAX);
                 let stored = d.certify_with(caps, 0);
-                assert_eq!(given.is_certified(), k == 0, "seed {seed}, case {k}");
-                assert_eq!(stored.is_certified(), k == 0, "seed {seed}, case {k}");
-                assert_eq!(given.counts, stored.counts);
-                assert_eq!(given.violations(), stored.violations());
+                assert_same_verdict(&given, &stored, k == 0, &format!("seed {seed}, case {k}"));
                 // The stored run itself (before any fallback) agrees on the verdict.
                 let planes = Planes::new(caps);
-                let owner: Vec<u32> = (0..caps.len() as u32).map(|i| planes.owner(i)).collect();
+                let owner = owner_table(&planes);
                 if let Some((claim, rows, owner)) = d.claim_as_stored(&planes, &owner) {
                     let alone = Checker::new(&claim, rows, owner, DEFAULT_TOLERANCE, true).run();
                     assert_eq!(alone.is_certified(), k == 0, "seed {seed}, case {k}");

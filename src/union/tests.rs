@@ -145,6 +145,17 @@ struct Tally {
 }
 
 impl Tally {
+    /// Some case came within a factor 100 of its bound: the bound is not far looser than the
+    /// errors it covers (and the cases reach the hard region).
+    fn assert_bound_is_nearly_reached(&self) {
+        assert!(
+            self.worst > 0.01,
+            "no case within a factor 100 of the bound ({}): {}",
+            self.worst,
+            self.worst_case
+        );
+    }
+
     fn add(&mut self, measured: f64, bound: f64, case: impl FnOnce() -> String) {
         assert!(
             measured <= bound,
@@ -286,12 +297,7 @@ fn crossings_of_nearly_tangent_circles_are_within_their_bound() {
         }
     }
     assert!(tally.cases > 1000, "{} cases", tally.cases);
-    assert!(
-        tally.worst > 0.01,
-        "no case within a factor 100 of the bound ({}): {}",
-        tally.worst,
-        tally.worst_case
-    );
+    tally.assert_bound_is_nearly_reached();
 }
 
 #[test]
@@ -326,12 +332,7 @@ fn arcs_between_nearly_concurrent_crossings_are_within_their_bound() {
         tally.full,
         tally.decided
     );
-    assert!(
-        tally.worst > 0.01,
-        "no case within a factor 100 of the bound ({}): {}",
-        tally.worst,
-        tally.worst_case
-    );
+    tally.assert_bound_is_nearly_reached();
 }
 
 /// A circle far below the resolution limit, `|c|^2 - t^2 = 2^-94` exactly (radius about 7e-15
