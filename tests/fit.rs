@@ -701,4 +701,15 @@ fn cli_relax_writes_moved_centres_and_radii() {
         let area = cell["area"].as_f64().unwrap();
         assert!((area - 4.0 * PI / 300.0).abs() <= 1e-9 * 4.0 * PI / 300.0);
     }
+    // The distance left between centres and centroids is a note: said, unless --quiet.
+    let told = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(told.contains("centre-to-centroid distance"), "{told}");
+    let quiet = slvd(&["-q", "relax", "-", "--iterations", "5"], &input);
+    assert_eq!(quiet.status.code(), Some(0));
+    assert!(
+        quiet.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&quiet.stderr)
+    );
+    assert_eq!(quiet.stdout, csv.as_bytes());
 }

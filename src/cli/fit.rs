@@ -161,10 +161,10 @@ pub(crate) fn relax_command(
     drop(bar);
     let relaxed = relaxed.map_err(|error| Failure::Usage(format!("{}: {error}", args.input)))?;
     let seconds = start.elapsed().as_secs_f64();
-    eprintln!(
-        "slvd relax: largest centre-to-centroid distance {:e} rad after {iterations} Lloyd steps",
+    super::note(&format!(
+        "relax: largest centre-to-centroid distance {:e} rad after {iterations} Lloyd steps",
         relaxed.max_centroid_distance
-    );
+    ));
     finish(args, &table, &relaxed.centres, &relaxed.fit, true, seconds)
 }
 
