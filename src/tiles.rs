@@ -340,34 +340,22 @@ mod tests {
     /// rotated to start at its smallest corner, facets sorted by their first two corners (a
     /// directed hull edge belongs to one facet only, so the order is total).
     fn canonical(complex: FacetComplex) -> FacetComplex {
-        let rotated = |f: usize| -> Vec<usize> {
+        let smallest = |f: usize| {
+            let corners = &complex.corners[complex.offsets[f] as usize..];
+            let m = (complex.offsets[f + 1] - complex.offsets[f]) as usize;
+            (0..m)
+                .min_by_key(|&k| corners[k])
+                .expect("a facet has corners")
+        };
+        let first_two = |f: usize| {
             let slots = complex.offsets[f] as usize..complex.offsets[f + 1] as usize;
-            let m = slots.len();
-            let first = (0..m)
-                .min_by_key(|&k| complex.corners[slots.start + k])
-                .expect("a facet has corners");
-            (0..m).map(|k| slots.start + (first + k) % m).collect()
+            let (m, k) = (slots.len(), smallest(f));
+            let corner = |d: usize| complex.corners[slots.start + (k + d) % m];
+            (corner(0), corner(1))
         };
         let mut order: Vec<usize> = (0..complex.facet_count()).collect();
-        order.sort_by_key(|&f| {
-            let slots = rotated(f);
-            (complex.corners[slots[0]], complex.corners[slots[1]])
-        });
-        let mut position = vec![0u32; order.len()];
-        for (p, &f) in order.iter().enumerate() {
-            position[f] = p as u32;
-        }
-        let mut out = FacetComplex::new(complex.generators.clone());
-        for &f in &order {
-            let slots = rotated(f);
-            let corners: Vec<u32> = slots.iter().map(|&s| complex.corners[s]).collect();
-            let across: Vec<u32> = slots
-                .iter()
-                .map(|&s| position[complex.across[s] as usize])
-                .collect();
-            out.push_facet(&corners, &across);
-        }
-        out
+        order.sort_by_key(|&f| first_two(f));
+        complex.relisted(&order, smallest)
     }
 
     fn planes_of(caps: &[crate::Cap]) -> Planes {

@@ -81,6 +81,28 @@ impl FacetComplex {
     }
 }
 
+#[cfg(test)]
+impl FacetComplex {
+    /// The same complex with its facets stored in `order` (old indices by new position) and
+    /// each facet `f`'s list started at its corner `start(f)` (a position in the list).
+    pub(crate) fn relisted(&self, order: &[usize], start: impl Fn(usize) -> usize) -> FacetComplex {
+        let mut position = vec![0u32; order.len()];
+        for (p, &f) in order.iter().enumerate() {
+            position[f] = p as u32;
+        }
+        let mut out = FacetComplex::new(self.generators.clone());
+        for &f in order {
+            let slots = self.offsets[f] as usize..self.offsets[f + 1] as usize;
+            let (m, first) = (slots.len(), start(f));
+            let rotated = (0..m).map(|k| slots.start + (first + k) % m);
+            let corners: Vec<u32> = rotated.clone().map(|s| self.corners[s]).collect();
+            let across: Vec<u32> = rotated.map(|s| position[self.across[s] as usize]).collect();
+            out.push_facet(&corners, &across);
+        }
+        out
+    }
+}
+
 /// Build the diagram of `planes` from the hull structure `complex` of its distinct dual points.
 pub fn build(planes: Planes, complex: DualComplex, method: Method) -> Diagram {
     let n = planes.len();

@@ -363,27 +363,12 @@ fn reshuffled(complex: &FacetComplex, seed: u64) -> FacetComplex {
     use rand::seq::SliceRandom;
     use rand::Rng;
     let mut rng = common::rng(seed);
-    let facets = complex.facet_count();
-    let mut order: Vec<usize> = (0..facets).collect();
+    let mut order: Vec<usize> = (0..complex.facet_count()).collect();
     order.shuffle(&mut rng);
-    let mut position = vec![0u32; facets];
-    for (p, &f) in order.iter().enumerate() {
-        position[f] = p as u32;
-    }
-    let mut out = FacetComplex::new(complex.generators.clone());
-    for &f in &order {
-        let slots = complex.offsets[f] as usize..complex.offsets[f + 1] as usize;
-        let m = slots.len();
-        let turn = rng.gen_range(0..m);
-        let rotated: Vec<usize> = (0..m).map(|k| slots.start + (turn + k) % m).collect();
-        let corners: Vec<u32> = rotated.iter().map(|&s| complex.corners[s]).collect();
-        let across: Vec<u32> = rotated
-            .iter()
-            .map(|&s| position[complex.across[s] as usize])
-            .collect();
-        out.push_facet(&corners, &across);
-    }
-    out
+    let starts: Vec<usize> = (0..order.len())
+        .map(|f| rng.gen_range(0..(complex.offsets[f + 1] - complex.offsets[f]) as usize))
+        .collect();
+    complex.relisted(&order, |f| starts[f])
 }
 
 #[test]
