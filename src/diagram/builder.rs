@@ -460,12 +460,19 @@ fn walk_cells(
 
 /// Facets per parallel task of [`place_vertices`].
 const VERTICES_PER_TASK: usize = 4096;
+/// How many local points ahead [`place_vertices`] prefetches a row.
+const ROW_PREFETCH_AHEAD: usize = 16;
 
 /// The position of every vertex, the outward unit normal of its facet, vertex by vertex in
 /// parallel (the walk fixed their numbers), into the table [`place_cells`] reserved.
 fn place_vertices(diagram: &mut Diagram, generators: &[u32], spanning: &[[u32; 3]]) {
+    // The rows are stored by generator, read here in local order: scattered reads, which a
+    // prefetch a few points ahead overlaps.
     let points: Vec<DualPoint> =
         crate::parallel::map_indices(generators.len(), VERTICES_PER_TASK, |l| {
+            if let Some(&ahead) = generators.get(l + ROW_PREFETCH_AHEAD) {
+                prefetch(diagram.plane(ahead));
+            }
             dual_point(diagram.plane(generators[l]))
         });
     let mut vertices = std::mem::take(&mut diagram.vertices);
