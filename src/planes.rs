@@ -32,10 +32,12 @@ impl Planes {
     /// key (rare) are only compared, never merged.
     pub fn new(caps: &[Cap]) -> Planes {
         let mut planes = Planes::from_rows(caps.par_iter().map(Cap::plane).collect());
-        planes.points = (caps.iter().enumerate())
-            .filter(|(_, cap)| cap.is_point())
-            .map(|(i, cap)| (i as u32, cap.direction()))
-            .collect();
+        // The point caps are the rows with t = 1 (`Cap::plane`), already listed; only their
+        // directions are taken from the caps.
+        for (i, direction) in &mut planes.points {
+            debug_assert!(caps[*i as usize].is_point());
+            *direction = caps[*i as usize].direction();
+        }
         planes
     }
 
