@@ -1,4 +1,4 @@
-//! Construction benches: both algorithms on the peer cases of `shared/bench/peers.py`.
+//! Construction benches: both algorithms on the benchmark cases of `slvd gen`.
 //!
 //! Benchmark ids are `construct/{hull,clip}/CASE/SIZE` for the cases `equal`, `scaled`, `big`,
 //! `clustered` and the sizes `1e3, 1e4, 1e5, 1e6`, and `prepare/CASE/SIZE` for turning the caps
@@ -7,9 +7,10 @@
 //! without its preparation) on a clone made outside the timed section; the diagram is dropped
 //! outside it too. The `internal` hooks are not part of the library's API.
 //!
-//! Inputs are the CSVs `peers.py gen CASE N FILE` writes (`x,y,z,radius`, radius in radians),
-//! so the figures compare with Qhull on the same caps. `benches/prepare-inputs.sh` writes them
-//! into `target/bench-inputs/CASE-SIZE.csv`; a missing file is reported and its size skipped.
+//! Inputs are CSVs with the columns `x,y,z,radius` (radius in radians):
+//! `benches/prepare-inputs.sh` writes them into `target/bench-inputs/CASE-SIZE.csv` with `slvd
+//! gen CASE SIZE`, and times Qhull on the same files (`benches/qhull.py`); a missing file is
+//! reported and its size skipped.
 //!
 //! Large blocks come from the heap as in `slvd` (`internal::reuse_freed_memory`): after the
 //! first iteration the construction reuses memory that is already mapped, so the medians
@@ -154,7 +155,7 @@ fn input_folder() -> PathBuf {
     }
 }
 
-/// The caps of one `peers.py gen` CSV, or why they could not be read.
+/// The caps of one benchmark CSV, or why they could not be read.
 fn read_caps(path: &PathBuf) -> Result<Vec<Cap>, String> {
     let mut reader = csv::Reader::from_path(path).map_err(|e| e.to_string())?;
     let mut caps = Vec::new();
@@ -205,7 +206,7 @@ fn construct(c: &mut Criterion) {
             if !path.exists() {
                 eprintln!(
                     "skipping {case}/{label}: {} is missing; make it with \
-                     `benches/prepare-inputs.sh` (or `peers.py gen {case} {label} {}`)",
+                     `benches/prepare-inputs.sh` (or `slvd gen {case} {label} -o {}`)",
                     path.display(),
                     path.display()
                 );

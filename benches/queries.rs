@@ -5,8 +5,8 @@
 //! (`.../all`), so the ratios `union / construct` and `components / construct` are read from
 //! the same run. Target: both ratios at most 1.5 at 1e6 `scaled` caps.
 //!
-//! Inputs are the CSVs `peers.py gen CASE N FILE` writes (`x,y,z,radius`, radius in radians),
-//! as for `benches/construct.rs`: `SLVD_BENCH_INPUTS/CASE-SIZE.csv` (default folder
+//! Inputs are CSVs with the columns `x,y,z,radius` (radius in radians), as for
+//! `benches/construct.rs`: `SLVD_BENCH_INPUTS/CASE-SIZE.csv` (default folder
 //! `target/bench-inputs`, written by `benches/prepare-inputs.sh`); a missing file is reported
 //! and skipped. `SLVD_BENCH_CASES` (default `scaled,equal`) and `SLVD_QUERY_SIZES` (default
 //! `1e6`) select the inputs.
@@ -32,7 +32,7 @@ fn input_folder() -> PathBuf {
     }
 }
 
-/// The caps of one `peers.py gen` CSV (header `x,y,z,radius`, radius in radians).
+/// The caps of one benchmark CSV (header `x,y,z,radius`, radius in radians).
 fn read_caps(path: &PathBuf) -> Result<Vec<Cap>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
     let mut caps = Vec::new();

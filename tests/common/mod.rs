@@ -67,7 +67,7 @@ pub fn random_caps(seed: u64, n: usize, radii: Radii) -> Vec<Cap> {
         .collect()
 }
 
-/// The benchmark cases of `shared/bench/peers.py`, re-drawn with this crate's generator (same
+/// The benchmark cases of `slvd gen` (see the README), re-drawn with the tests' generator (same
 /// laws, not the same numbers).
 #[derive(Clone, Copy, Debug)]
 pub enum Peer {
