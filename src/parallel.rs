@@ -52,22 +52,12 @@ pub(crate) fn per_chunk<T: Send>(
 }
 
 /// `f(i)` for every `i` in `0..len`, in order, computed in chunks of `chunk` indices.
-///
-/// The chunks write straight into the result, which is allocated once: at 10^6 entries a
-/// second buffer would cost as much as the work (fresh memory is paid for page by page).
 pub(crate) fn map_indices<T: Send>(
     len: usize,
     chunk: usize,
     f: impl Fn(usize) -> T + Sync,
 ) -> Vec<T> {
-    let mut out = Vec::with_capacity(len);
-    fill(&mut out.spare_capacity_mut()[..len], chunk, |i, slot| {
-        slot.write(f(i));
-    });
-    // SAFETY: `fill` returned, so it ran `f` on every index of `0..len` and wrote each of the
-    // first `len` slots once (a panic in `f` unwinds past this line, leaving `out` empty).
-    unsafe { out.set_len(len) };
-    out
+    map_chunks(len, chunk, |range, out| out.extend(range.map(&f)))
 }
 
 /// `f(i, &mut out[i])` for every index of `out`, in place, in chunks of `chunk` consecutive
