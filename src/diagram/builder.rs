@@ -467,14 +467,18 @@ const ROW_PREFETCH_AHEAD: usize = 16;
 /// parallel (the walk fixed their numbers), into the table [`place_cells`] reserved.
 fn place_vertices(diagram: &mut Diagram, generators: &[u32], spanning: &[[u32; 3]]) {
     // The rows are stored by generator, read here in local order: scattered reads, which a
-    // prefetch a few points ahead overlaps.
-    let points: Vec<DualPoint> =
-        crate::parallel::map_indices(generators.len(), VERTICES_PER_TASK, |l| {
+    // prefetch a few points ahead overlaps. (No exact stage here, so rayon's own collect,
+    // which writes straight into the result.)
+    let points: Vec<DualPoint> = (0..generators.len())
+        .into_par_iter()
+        .with_min_len(VERTICES_PER_TASK)
+        .map(|l| {
             if let Some(&ahead) = generators.get(l + ROW_PREFETCH_AHEAD) {
                 prefetch(diagram.plane(ahead));
             }
             dual_point(diagram.plane(generators[l]))
-        });
+        })
+        .collect();
     let mut vertices = std::mem::take(&mut diagram.vertices);
     vertices.resize(spanning.len(), [0.0; 3]);
     crate::parallel::fill(&mut vertices, VERTICES_PER_TASK, |v, vertex| {
