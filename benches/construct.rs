@@ -9,8 +9,8 @@
 //!
 //! Inputs are CSVs with the columns `x,y,z,radius` (radius in radians):
 //! `benches/prepare-inputs.sh` writes them into `target/bench-inputs/CASE-SIZE.csv` with `slvd
-//! gen CASE SIZE`, and times Qhull on the same files (`benches/qhull.py`); a missing file is
-//! reported and its size skipped.
+//! gen CASE SIZE`, and its `qhull` subcommand times Qhull on the same files
+//! (`benches/qhull.py`); a missing file is reported and its size skipped.
 //!
 //! Large blocks come from the heap as in `slvd` (`internal::reuse_freed_memory`): after the
 //! first iteration the construction reuses memory that is already mapped, so the medians

@@ -13,27 +13,33 @@
 # radians). PEERS=/path/to/peers.py writes them with that generator instead (`peers.py gen
 # CASE N FILE`, the same columns), for figures on its draws. Environment: SLVD_BENCH_MAX
 # (default 1e6) limits the sizes, SLVD_BENCH_CASES (comma-separated) the cases; FORCE=1
-# rewrites existing CSVs. Creates .venv with numpy and scipy on first use.
+# rewrites existing CSVs. Qhull and PEERS need numpy and scipy: they are installed into .venv
+# on first use.
 set -eu
 
+if [ -n "${PEERS:-}" ]; then
+    if [ ! -f "$PEERS" ]; then
+        echo "PEERS=$PEERS: no such file" >&2
+        exit 1
+    fi
+    PEERS=$(cd "$(dirname "$PEERS")" && pwd)/$(basename "$PEERS")
+fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-if [ -n "${PEERS:-}" ] && [ ! -f "$PEERS" ]; then
-    echo "PEERS=$PEERS: no such file" >&2
-    exit 1
-fi
-
-if [ ! -x .venv/bin/python ]; then
-    python3 -m venv .venv
-fi
-if ! .venv/bin/python -c 'import numpy, scipy' 2>/dev/null; then
-    .venv/bin/pip install --quiet numpy scipy
-fi
+# python_with_scipy: make .venv hold numpy and scipy.
+python_with_scipy() {
+    if [ ! -x .venv/bin/python ]; then
+        python3 -m venv .venv
+    fi
+    if ! .venv/bin/python -c 'import numpy, scipy' 2>/dev/null; then
+        .venv/bin/pip install --quiet numpy scipy
+    fi
+}
 
 # number SIZE: the integer a size such as 1e6 stands for.
 number() {
-    .venv/bin/python -c "print(int(float('$1')))"
+    python3 -c 'import sys; print(int(float(sys.argv[1])))' "$1"
 }
 
 # write CASE SIZE: target/bench-inputs/CASE-SIZE.csv, unless it exists (or FORCE=1).
@@ -44,6 +50,7 @@ write() {
     fi
     mkdir -p target/bench-inputs
     if [ -n "${PEERS:-}" ]; then
+        python_with_scipy
         .venv/bin/python "$PEERS" gen "$1" "$(number "$2")" "$out.part.csv"
     else
         cargo run --quiet --release --bin slvd -- gen "$1" "$2" -o "$out.part.csv" --quiet
@@ -58,14 +65,16 @@ if [ "${1:-}" = qhull ]; then
     size=$3
     shift 3
     write "$case_name" "$size"
+    python_with_scipy
     input=target/bench-inputs/$case_name-$size.csv
     if [ -x /usr/bin/time ]; then
-        /usr/bin/time -v .venv/bin/python benches/qhull.py "$input" "$@" 2>target/qhull-time.log
+        status=0
+        /usr/bin/time -v -o target/qhull-time.log .venv/bin/python benches/qhull.py "$input" "$@" \
+            || status=$?
         grep -E 'Maximum resident set size|Elapsed \(wall clock\)' target/qhull-time.log >&2
-    else
-        .venv/bin/python benches/qhull.py "$input" "$@"
+        exit "$status"
     fi
-    exit 0
+    exec .venv/bin/python benches/qhull.py "$input" "$@"
 fi
 
 max=$(number "${SLVD_BENCH_MAX:-1e6}")

@@ -34,6 +34,10 @@ impl Planes {
         let mut planes = Planes::from_rows(caps.par_iter().map(Cap::plane).collect());
         // The point caps are the rows with t = 1 (`Cap::plane`), already listed; only their
         // directions are taken from the caps.
+        debug_assert_eq!(
+            planes.points.len(),
+            caps.iter().filter(|cap| cap.is_point()).count()
+        );
         for (i, direction) in &mut planes.points {
             debug_assert!(caps[*i as usize].is_point());
             *direction = caps[*i as usize].direction();

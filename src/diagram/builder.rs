@@ -458,7 +458,7 @@ fn walk_cells(
     spanning
 }
 
-/// Facets per parallel task of [`place_vertices`].
+/// Facets (and, for the dual points, local points) per parallel task of [`place_vertices`].
 const VERTICES_PER_TASK: usize = 4096;
 /// How many local points ahead [`place_vertices`] prefetches a row.
 const ROW_PREFETCH_AHEAD: usize = 16;
