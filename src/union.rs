@@ -30,11 +30,10 @@
 
 use crate::diagram::{bisector_direction, bisector_normal, difference_of_products, Diagram};
 use crate::predicates::{
-    cap_nonempty, circles_meet, compare_proximity, crossing_order, crossing_side, crossing_turn,
-    plane_normal, vertex_in_cap, Branch, Row, Sign, U,
+    cap_nonempty, circles_meet, compare_proximity, crossing_order, crossing_sides, crossing_turn,
+    dual_point, plane_normal_of_points, vertex_in_cap, Branch, DualPoint, Row, Sign, BRANCHES, U,
 };
 use nalgebra::Vector3;
-use rustc_hash::FxHashMap;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
 type V3 = Vector3<f64>;
@@ -93,6 +92,32 @@ fn crossing_key(i: u32, j: u32, branch: Branch) -> CrossingKey {
     }
 }
 
+/// The identities of one crossing event: one key, or several where crossings of one kind
+/// meet at a vertex (only then is anything allocated).
+#[derive(Clone, Debug)]
+struct Keys {
+    first: CrossingKey,
+    more: Vec<CrossingKey>,
+}
+
+impl Keys {
+    fn one(key: CrossingKey) -> Keys {
+        Keys {
+            first: key,
+            more: Vec::new(),
+        }
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &CrossingKey> {
+        std::iter::once(&self.first).chain(&self.more)
+    }
+
+    fn extend(&mut self, other: Keys) {
+        self.more.push(other.first);
+        self.more.extend(other.more);
+    }
+}
+
 /// A crossing of circle `i` with the boundary of cell `i`.
 #[derive(Clone, Debug)]
 struct Event {
@@ -108,20 +133,32 @@ struct Event {
     /// A bound on the error of the point's angle around the cell's centre
     /// ([`crossing_point`]).
     error: f64,
-    keys: Vec<CrossingKey>,
+    keys: Keys,
 }
 
-/// An arc of one cell's circle with the identities of its end points.
+/// An arc of one cell's circle with the identities of its start and end points (`None` for a
+/// full circle).
 struct CellArc {
     arc: Arc,
-    start: Vec<CrossingKey>,
-    end: Vec<CrossingKey>,
+    ends: Option<[Keys; 2]>,
 }
 
-/// The part of cap `i` inside cell `i`.
-struct Piece {
-    area: f64,
-    arcs: Vec<CellArc>,
+impl CellArc {
+    fn starts_at(&self, key: &CrossingKey) -> bool {
+        self.ends
+            .as_ref()
+            .is_some_and(|[start, _]| start.iter().any(|k| k == key))
+    }
+}
+
+/// Buffers that one task reuses from cell to cell.
+#[derive(Default)]
+struct Scratch {
+    neighbors: Vec<u32>,
+    corners: Vec<V3>,
+    dual_points: Vec<DualPoint>,
+    events: Vec<Event>,
+    resolved: Vec<Event>,
 }
 
 fn v3(a: [f64; 3]) -> V3 {
@@ -261,8 +298,7 @@ impl Circle {
 /// `psi` by at most `min(eta / sqrt(1 - (|cos psi| + eta)^2), (pi / 2) sqrt(2 eta))`; the
 /// second form covers nearly tangent circles, where `sin psi` is the square root of a
 /// difference near 0.
-fn crossing_point(a: &Row, b: &Row, branch: Branch) -> (V3, f64) {
-    let (ca, cb) = (Circle::of(a), Circle::of(b));
+fn crossing_point(ca: &Circle, a: &Row, b: &Row, branch: Branch) -> (V3, f64) {
     let (va, vb) = (centre(a), centre(b));
     // `c_a x c_b` and `m` are formed from row `a` scaled by 2^600 (exactly), so that neither
     // underflows for centres less than 1e-292 rad apart; `n` is that multiple of `c_a x c_b`.
@@ -289,6 +325,7 @@ fn crossing_point(a: &Row, b: &Row, branch: Branch) -> (V3, f64) {
         } else {
             1.0 - cos_d
         };
+        let cb = Circle::of(b);
         let numerator = ca.versine + vers_d - cb.versine - ca.versine * vers_d;
         let terms = ca.versine + vers_d + cb.versine + ca.versine * vers_d;
         let denominator = ca.sin_r * sin_d;
@@ -384,54 +421,54 @@ fn fan_along(o: &V3, p: &V3, q: &V3, n: Option<V3>) -> f64 {
 }
 
 /// The crossings of circle `i` with the boundary of its non-empty cell, in boundary order,
-/// with coincidences at vertices resolved (see the module documentation).
+/// with coincidences at vertices resolved (see the module documentation), into `out`
+/// (`list` is a buffer).
 ///
 /// `has_vertices` tells a cell with vertices from a hemisphere; `lune_corners` are the two
 /// corners of a lune (two edges) and are read only there.
 fn events(
     diagram: &Diagram,
-    i: u32,
-    neighbors: &[u32],
-    has_vertices: bool,
-    lune_corners: &[V3],
-) -> Vec<Event> {
+    (i, circle): (u32, &Circle),
+    (neighbors, has_vertices, lune_corners): (&[u32], bool, &[V3]),
+    list: &mut Vec<Event>,
+    out: &mut Vec<Event>,
+) {
     let row = diagram.plane(i);
     let m = neighbors.len();
-    let mut list = Vec::new();
+    list.clear();
     for (k, &j) in neighbors.iter().enumerate() {
         let other = diagram.plane(j);
         if circles_meet(row, other) != Sign::Positive {
             continue;
         }
-        for branch in [Branch::Minus, Branch::Plus] {
-            let (point, error) = crossing_point(row, other, branch);
+        let sides = has_vertices.then(|| {
+            let before = diagram.plane(neighbors[(k + m - 1) % m]);
+            let after = diagram.plane(neighbors[(k + 1) % m]);
+            crossing_sides(row, other, [before, after])
+        });
+        for (y, branch) in BRANCHES.into_iter().enumerate() {
             let mut position = if branch == Branch::Minus { 1 } else { 2 };
-            if has_vertices {
-                let before = diagram.plane(neighbors[(k + m - 1) % m]);
-                let after = diagram.plane(neighbors[(k + 1) % m]);
-                let side_before = crossing_side(row, other, branch, before);
-                let side_after = if m == 2 {
-                    side_before
-                } else {
-                    crossing_side(row, other, branch, after)
-                };
+            // Built only for the crossings on the cell's boundary.
+            let mut point = None;
+            if let Some(sides) = sides {
+                // (In a lune, the edges before and after are the same one.)
+                let (side_before, side_after) = (sides[0][y], sides[1][y]);
                 if side_before == Sign::Positive || side_after == Sign::Positive {
                     continue;
                 }
                 if m == 2 && side_before == Sign::Zero {
                     // A lune: the crossing is one of its two antipodal vertices.
                     let (start, end) = (lune_corners[k], lune_corners[(k + 1) % m]);
-                    position = if point.dot(&start) > point.dot(&end) {
-                        0
-                    } else {
-                        3
-                    };
+                    let (x, _) = *point.insert(crossing_point(circle, row, other, branch));
+                    position = if x.dot(&start) > x.dot(&end) { 0 } else { 3 };
                 } else if side_before == Sign::Zero {
                     position = 0;
                 } else if side_after == Sign::Zero {
                     position = 3;
                 }
             }
+            let (point, error) =
+                point.unwrap_or_else(|| crossing_point(circle, row, other, branch));
             let mut event = Event {
                 branch,
                 other: j,
@@ -439,7 +476,7 @@ fn events(
                 position,
                 point,
                 error,
-                keys: vec![crossing_key(i, j, branch)],
+                keys: Keys::one(crossing_key(i, j, branch)),
             };
             // An entry at an edge's end is the entry at the next edge's start, an exit at an
             // edge's start the exit at the previous edge's end: the geodesic parts then never
@@ -455,18 +492,19 @@ fn events(
         }
     }
     list.sort_by_key(|e| (e.edge, e.position));
-    resolve_vertices(list, m)
+    resolve_vertices(list, out, m)
 }
 
 /// Merge the two events of one kind at one vertex; drop an exit followed at the same vertex
-/// by an entry (the boundary touches the circle there without crossing it).
-fn resolve_vertices(list: Vec<Event>, m: usize) -> Vec<Event> {
+/// by an entry (the boundary touches the circle there without crossing it). Moves the events
+/// of `list` into `out`.
+fn resolve_vertices(list: &mut Vec<Event>, out: &mut Vec<Event>, m: usize) {
     let same_vertex = |a: &Event, b: &Event| {
         (a.edge == b.edge && a.position == b.position && (a.position == 0 || a.position == 3))
             || (a.position == 3 && b.position == 0 && b.edge == (a.edge + 1) % m)
     };
-    let mut out: Vec<Event> = Vec::with_capacity(list.len());
-    for event in list {
+    out.clear();
+    for event in list.drain(..) {
         match out.last_mut() {
             Some(last) if same_vertex(last, &event) => {
                 if last.branch == event.branch {
@@ -486,45 +524,54 @@ fn resolve_vertices(list: Vec<Event>, m: usize) -> Vec<Event> {
             out.remove(0);
         }
     }
-    out
 }
 
-/// `cap_i ∩ cell_i`: its area and the arcs of circle `i` bounding it.
-fn piece(diagram: &Diagram, i: u32) -> Piece {
-    let none = Piece {
-        area: 0.0,
-        arcs: Vec::new(),
-    };
+/// `cap_i ∩ cell_i`: returns its area and appends the arcs of circle `i` bounding it to
+/// `arcs`.
+fn piece(diagram: &Diagram, i: u32, scratch: &mut Scratch, arcs: &mut Vec<CellArc>) -> f64 {
     let row = *diagram.plane(i);
     let Some(cell) = diagram.cell(i) else {
-        return none;
+        return 0.0;
     };
     // A point adds no area and no boundary (its plane touches the sphere in at most one
     // direction); an empty plane (possible only for rows not built from a `Cap`) adds nothing.
     if diagram.planes().is_point(i) || !cap_nonempty(&row) {
-        return none;
+        return 0.0;
     }
-    let full = Piece {
-        area: Circle::of(&row).area(),
-        arcs: vec![CellArc {
+    let circle = Circle::of(&row);
+    let mut full = || {
+        arcs.push(CellArc {
             arc: Arc::Full { circle: i },
-            start: Vec::new(),
-            end: Vec::new(),
-        }],
+            ends: None,
+        });
+        circle.area()
     };
-    let (neighbors, start) = canonical_cycle(diagram, i);
-    let neighbors = &neighbors[..];
+    let Scratch {
+        neighbors,
+        corners,
+        dual_points,
+        events: list,
+        resolved,
+    } = scratch;
+    let start = canonical_cycle(diagram, i, neighbors);
     if neighbors.is_empty() {
-        return full;
+        return full();
     }
     // The corners cost a plane normal each: computed only for cells the circle crosses (and
     // for lunes, whose events read them).
     let has_vertices = !cell.vertices.is_empty();
     let lune = has_vertices && neighbors.len() == 2;
-    let corners_of = || canonical_corners(diagram, i, cell.vertices, neighbors, start);
-    let lune_corners = if lune { corners_of() } else { Vec::new() };
-    let list = events(diagram, i, neighbors, has_vertices, &lune_corners);
-    if list.is_empty() {
+    corners.clear();
+    let mut corners_of = |corners: &mut Vec<V3>| {
+        let cycle = (&neighbors[..], start, &mut *dual_points);
+        canonical_corners(diagram, i, cell.vertices, cycle, corners)
+    };
+    if lune {
+        corners_of(corners);
+    }
+    let cycle = (&neighbors[..], has_vertices, &corners[..]);
+    events(diagram, (i, &circle), cycle, list, resolved);
+    if resolved.is_empty() {
         let centre_row = [row[0], row[1], row[2]];
         let centre_in_cell = || {
             neighbors
@@ -544,31 +591,37 @@ fn piece(diagram: &Diagram, i: u32) -> Piece {
         return if has_vertices && vertex_side != Sign::Negative {
             // The whole cell: the diagram's cell area (a fan from the cap's centre is not
             // safe here: for a cap of nearly 90 degrees the centre can lie on the cell's edge).
-            let area = cell.area;
-            Piece {
-                area,
-                arcs: Vec::new(),
-            }
+            cell.area
         } else if centre_in_cell() {
-            full
+            full()
         } else {
-            none
+            0.0
         };
     }
-    let corners = if lune { lune_corners } else { corners_of() };
-    boundary_piece(diagram, i, &row, neighbors, &corners, list)
+    if !lune {
+        corners_of(corners);
+    }
+    boundary_piece(
+        diagram,
+        (i, &row, &circle),
+        (neighbors, corners),
+        resolved,
+        arcs,
+    )
 }
 
-/// The neighbours of non-empty cell `i` (with the rotation `start` applied to the diagram's
-/// order) and, by [`canonical_corners`], its corners, in a form that depends on the cell
-/// alone, not on the method that built the diagram: the cycle starts at the smallest neighbour (a
-/// cell meets each neighbour along one edge, so it is unique), and the corner between the
-/// edges with `before` and `after` is the normal of the plane through the dual points of
-/// `i, before, after` taken in increasing index order ([`plane_normal`]), turned towards the
-/// diagram's vertex. (The diagram's own vertex may come from another triple of a vertex of
-/// higher degree, or the same triple in another order, depending on the method.)
-fn canonical_cycle(diagram: &Diagram, i: u32) -> (Vec<u32>, usize) {
-    let mut neighbors = diagram.neighbors(i).to_vec();
+/// The neighbours of non-empty cell `i`, into `neighbors`, with the rotation it applied to the
+/// diagram's order (returned) and, by [`canonical_corners`], its corners, in a form that
+/// depends on the cell alone, not on the method that built the diagram: the cycle starts at
+/// the smallest neighbour (a cell meets each neighbour along one edge, so it is unique), and
+/// the corner between the edges with `before` and `after` is the normal of the plane through
+/// the dual points of `i, before, after` taken in increasing index order
+/// ([`plane_normal_of_points`]), turned towards the diagram's vertex. (The diagram's own vertex
+/// may come from another triple of a vertex of higher degree, or the same triple in another
+/// order, depending on the method.)
+fn canonical_cycle(diagram: &Diagram, i: u32, neighbors: &mut Vec<u32>) -> usize {
+    neighbors.clear();
+    neighbors.extend_from_slice(diagram.neighbors(i));
     let m = neighbors.len();
     // A lune (two edges) keeps the diagram's order: its events at the two antipodal vertices
     // are resolved relative to the first vertex.
@@ -576,55 +629,62 @@ fn canonical_cycle(diagram: &Diagram, i: u32) -> (Vec<u32>, usize) {
         .min_by_key(|&k| neighbors[k])
         .map_or(0, |k| if m == 2 { 0 } else { k });
     neighbors.rotate_left(start);
-    (neighbors, start)
+    start
 }
 
 /// The corners of the cycle [`canonical_cycle`] returned (`neighbors` rotated by `start`), as
-/// its documentation describes; empty for a cell without vertices.
+/// its documentation describes, appended to `corners`; none for a cell without vertices.
+/// `dual_points` is a buffer.
 fn canonical_corners(
     diagram: &Diagram,
     i: u32,
     vertices: &[u32],
-    neighbors: &[u32],
-    start: usize,
-) -> Vec<V3> {
+    (neighbors, start, dual_points): (&[u32], usize, &mut Vec<DualPoint>),
+    corners: &mut Vec<V3>,
+) {
     let m = neighbors.len();
     if vertices.is_empty() {
-        return Vec::new();
+        return;
     }
     debug_assert_eq!(
         vertices.len(),
         m,
         "bug: a cell with unequal vertex and neighbour counts"
     );
-    (0..m)
-        .map(|k| {
-            let vertex = v3(diagram.vertices()[vertices[(k + start) % m] as usize]);
-            let mut triple = [i, neighbors[(k + m - 1) % m], neighbors[k]];
-            triple.sort_unstable();
-            let [a, b, c] = triple.map(|g| diagram.plane(g));
-            match plane_normal(a, b, c) {
-                Some(n) if v3(n).dot(&vertex) < 0.0 => -v3(n),
-                Some(n) => v3(n),
-                // Collinear dual points span no plane; the diagram's vertex is then the only one.
-                None => vertex,
-            }
-        })
-        .collect()
+    // The dual points of the neighbours (by position in the cycle), then of `i`.
+    dual_points.clear();
+    dual_points.extend(neighbors.iter().map(|&j| dual_point(diagram.plane(j))));
+    dual_points.push(dual_point(diagram.plane(i)));
+    corners.extend((0..m).map(|k| {
+        let vertex = v3(diagram.vertices()[vertices[(k + start) % m] as usize]);
+        // (generator, its dual point's slot), in increasing generator order.
+        let mut triple = [
+            (i, m),
+            (neighbors[(k + m - 1) % m], (k + m - 1) % m),
+            (neighbors[k], k),
+        ];
+        triple.sort_unstable();
+        let points = triple.map(|(_, slot)| &dual_points[slot]);
+        let rows = || triple.map(|(g, _)| *diagram.plane(g));
+        match plane_normal_of_points(points, rows) {
+            Some(n) if v3(n).dot(&vertex) < 0.0 => -v3(n),
+            Some(n) => v3(n),
+            // Collinear dual points span no plane; the diagram's vertex is then the only one.
+            None => vertex,
+        }
+    }));
 }
 
 /// The piece when circle `i` crosses the cell boundary: walk it, add up the fan from the
-/// cap's centre (module documentation).
+/// cap's centre (module documentation). Returns its area and appends its arcs to `arcs`.
 fn boundary_piece(
     diagram: &Diagram,
-    i: u32,
-    row: &Row,
-    neighbors: &[u32],
-    corners: &[V3],
-    mut list: Vec<Event>,
-) -> Piece {
+    (i, row, circle): (u32, &Row, &Circle),
+    (neighbors, corners): (&[u32], &[V3]),
+    list: &mut [Event],
+    arcs: &mut Vec<CellArc>,
+) -> f64 {
     let m = corners.len();
-    let circle = Circle::of(row);
     let o = circle.axis;
     // The inward unit normal of the great circle of edge `k`.
     // (Scaled before normalising: for nearly equal rows its entries can be subnormal.)
@@ -653,7 +713,6 @@ fn boundary_piece(
         "bug: entries and exits of cell {i} do not alternate"
     );
     let mut area = 0.0;
-    let mut arcs = Vec::new();
     for pair in 0..list.len() / 2 {
         let (entry, exit) = (&list[2 * pair], &list[2 * pair + 1]);
         let next = &list[(2 * pair + 2) % list.len()];
@@ -672,23 +731,19 @@ fn boundary_piece(
             area += fan_along(&o, &from, &exit.point, edge_normal(edge));
         }
         // Along the circle from the exit to the next entry: a sector of the cap.
-        area += arc_angle(&circle, row, diagram, exit, next) * circle.versine;
+        area += arc_angle(circle, row, diagram, exit, next) * circle.versine;
         arcs.push(CellArc {
             arc: Arc::Part {
                 circle: i,
                 from: exit.point.into(),
                 to: next.point.into(),
             },
-            start: exit.keys.clone(),
-            end: next.keys.clone(),
+            ends: Some([exit.keys.clone(), next.keys.clone()]),
         });
     }
-    Piece {
-        // Not clamped: the fan's rounding can leave the area a few ulps outside
-        // [0, cap area], and a larger excursion would be a bug to see, not to hide.
-        area,
-        arcs,
-    }
+    // Not clamped: the fan's rounding can leave the area a few ulps outside [0, cap area],
+    // and a larger excursion would be a bug to see, not to hide.
+    area
 }
 
 /// The angle, counter-clockwise around the centre, of the arc of circle `row` inside its
@@ -764,16 +819,125 @@ fn nearly_full(i: &Row, j: &Row, k: &Row) -> bool {
         && crossing_turn(i, j, Branch::Plus, k) == Sign::Positive
 }
 
+/// Every cell's piece: the area by generator, and the arcs with their order by circle.
+struct Pieces {
+    /// `area[i]`: the area of `cap_i ∩ cell_i` (0 for empty cells and duplicates).
+    area: Vec<f64>,
+    /// All arcs, in the order the cells were visited.
+    arcs: Vec<CellArc>,
+    /// Indices into `arcs`: those of circle `i` at `by_circle[first[i]..first[i + 1]]`, in the
+    /// order the cell produced them.
+    by_circle: Vec<u32>,
+    first: Vec<u32>,
+}
+
+impl Pieces {
+    /// The pieces of all cells, computed in the diagram's storage order (neighbouring cells
+    /// one after the other, so that their rows are read from cache) and in parallel; the
+    /// results depend neither on that order nor on the number of threads.
+    fn of(diagram: &Diagram) -> Pieces {
+        let n = diagram.len();
+        let order = diagram.storage_order();
+        let parts = crate::parallel::per_chunk(n, CELLS_PER_TASK, |range| {
+            let mut scratch = Scratch::default();
+            let mut arcs = Vec::new();
+            let areas: Vec<f64> = range
+                .map(|k| {
+                    if let Some(&ahead) = order.get(k + PREFETCH_AHEAD) {
+                        diagram.prefetch_cell(ahead);
+                    }
+                    piece(diagram, order[k], &mut scratch, &mut arcs)
+                })
+                .collect();
+            (areas, arcs)
+        });
+        let mut area = vec![0.0; n];
+        let mut first = vec![0u32; n + 1];
+        let mut generators = order.iter();
+        for (areas, arcs) in &parts {
+            for (&a, &i) in areas.iter().zip(generators.by_ref()) {
+                area[i as usize] = a;
+            }
+            for arc in arcs {
+                first[arc.arc.circle() as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            first[i + 1] += first[i];
+        }
+        let mut arcs = Vec::with_capacity(first[n] as usize);
+        for (_, part) in parts {
+            arcs.extend(part);
+        }
+        let mut next = first.clone();
+        let mut by_circle = vec![0u32; arcs.len()];
+        for (a, arc) in arcs.iter().enumerate() {
+            let slot = &mut next[arc.arc.circle() as usize];
+            by_circle[*slot as usize] = a as u32;
+            *slot += 1;
+        }
+        Pieces {
+            area,
+            arcs,
+            by_circle,
+            first,
+        }
+    }
+
+    /// The arcs of circle `i`, as indices into `arcs`.
+    fn of_circle(&self, i: u32) -> &[u32] {
+        &self.by_circle[self.first[i as usize] as usize..self.first[i as usize + 1] as usize]
+    }
+
+    /// Order the arcs into loops, starting from the arcs in circle order: an arc ending at a
+    /// crossing continues with the first unused arc (in circle order) starting there, which is
+    /// an arc of the crossing's other circle.
+    fn into_loops(self) -> Vec<Vec<Arc>> {
+        let mut used = vec![false; self.arcs.len()];
+        let mut loops = Vec::new();
+        for &first in &self.by_circle {
+            if used[first as usize] {
+                continue;
+            }
+            used[first as usize] = true;
+            let mut current = first as usize;
+            let mut chain = vec![self.arcs[current].arc];
+            while let Some([_, end]) = &self.arcs[current].ends {
+                // The arc's own circle has no arc starting at its end: that is an entry into
+                // its cap, a crossing of the other kind.
+                let own = self.arcs[current].arc.circle();
+                let continuation = end.iter().find_map(|key| {
+                    [key.0, key.1]
+                        .into_iter()
+                        .filter(|&c| c != own)
+                        .flat_map(|c| self.of_circle(c))
+                        .map(|&a| a as usize)
+                        .find(|&a| !used[a] && self.arcs[a].starts_at(key))
+                });
+                let Some(next) = continuation else {
+                    break;
+                };
+                used[next] = true;
+                chain.push(self.arcs[next].arc);
+                current = next;
+            }
+            loops.push(chain);
+        }
+        loops
+    }
+}
+
 /// The area of `cap_i ∩ cell_i` for every generator `i` (0 for empty cells and duplicates):
 /// how much each cap contributes to the union, whose area is their sum.
 pub fn cap_contributions(diagram: &Diagram) -> Vec<f64> {
-    crate::parallel::map_indices(diagram.len(), CELLS_PER_TASK, |i| {
-        piece(diagram, i as u32).area
-    })
+    Pieces::of(diagram).area
 }
 
 /// Cells per parallel task of [`cap_contributions`] and [`union_boundary`].
 const CELLS_PER_TASK: usize = 4096;
+
+/// How many cells ahead [`Pieces::of`] prefetches a cell's first reads.
+const PREFETCH_AHEAD: usize = 8;
 
 /// The boundary of the union of the closed caps, as closed loops of circle arcs, and its area.
 ///
@@ -794,54 +958,14 @@ const CELLS_PER_TASK: usize = 4096;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn union_boundary(diagram: &Diagram) -> UnionBoundary {
-    let pieces =
-        crate::parallel::map_indices(diagram.len(), CELLS_PER_TASK, |i| piece(diagram, i as u32));
-    // Summed and linked in generator order, whatever the number of threads.
-    let mut area = 0.0;
-    let mut arcs: Vec<CellArc> = Vec::new();
-    for p in pieces {
-        area += p.area;
-        arcs.extend(p.arcs);
-    }
+    let pieces = Pieces::of(diagram);
+    // Summed in generator order, whatever the order of the cells and the number of threads:
+    // the sum of the pieces in row order, rounded as it is (it may exceed 4 pi by ulps).
+    let area = pieces.area.iter().fold(0.0, |sum, a| sum + a);
     UnionBoundary {
-        // The sum of the pieces in row order, rounded as it is (it may exceed 4 pi by ulps).
         area,
-        loops: link_loops(arcs),
+        loops: pieces.into_loops(),
     }
-}
-
-/// Order arcs into loops: an arc ending at a crossing continues with the arc starting there.
-fn link_loops(arcs: Vec<CellArc>) -> Vec<Vec<Arc>> {
-    let mut starting: FxHashMap<CrossingKey, Vec<usize>> = FxHashMap::default();
-    for (a, arc) in arcs.iter().enumerate() {
-        for key in &arc.start {
-            starting.entry(*key).or_default().push(a);
-        }
-    }
-    let mut used = vec![false; arcs.len()];
-    let mut loops = Vec::new();
-    for first in 0..arcs.len() {
-        if used[first] {
-            continue;
-        }
-        used[first] = true;
-        let mut current = first;
-        let mut chain = vec![arcs[first].arc];
-        while let Some(next) = arcs[current]
-            .end
-            .iter()
-            .filter_map(|key| starting.get(key))
-            .flatten()
-            .copied()
-            .find(|&a| !used[a])
-        {
-            used[next] = true;
-            chain.push(arcs[next].arc);
-            current = next;
-        }
-        loops.push(chain);
-    }
-    loops
 }
 
 #[cfg(test)]

@@ -30,6 +30,7 @@ pub use validate::Violation;
 use crate::locate::Locator;
 use crate::planes::Planes;
 use crate::predicates::Row;
+use crate::prefetch::prefetch;
 
 /// Which algorithm builds a diagram. Both give the same diagram; `Hull` is usually faster.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -237,6 +238,32 @@ impl Diagram {
         let p = self.cell_position[i as usize] as usize;
         &self.cell_neighbors
             [self.neighbor_offsets[p] as usize..self.neighbor_offsets[p + 1] as usize]
+    }
+
+    /// Every generator, in the order the cells are stored: the non-empty cells first, in the
+    /// builder's spatially coherent walk order, then the empty ones. A loop over the cells that
+    /// reads their neighbours' rows finds them in cache far more often in this order than in
+    /// generator order (for inputs not sorted in space).
+    pub(crate) fn storage_order(&self) -> Vec<u32> {
+        let mut order = vec![0; self.len()];
+        for (g, &p) in self.cell_position.iter().enumerate() {
+            order[p as usize] = g as u32;
+        }
+        order
+    }
+
+    /// Ask the processor to fetch what [`Diagram::cell`] and [`Diagram::plane`] read first for
+    /// generator `i` (a hint for loops over [`Diagram::storage_order`], where these reads are
+    /// scattered; no effect on results).
+    pub(crate) fn prefetch_cell(&self, i: u32) {
+        if let (Some(p), Some(flag)) = (
+            self.cell_position.get(i as usize),
+            self.nonempty.get(i as usize),
+        ) {
+            prefetch(p);
+            prefetch(flag);
+            prefetch(self.plane(i));
+        }
     }
 
     /// Number of non-empty cells.

@@ -369,13 +369,24 @@ pub enum Branch {
     Minus,
 }
 
-/// `D (x . c_k - t_k)` for the crossing `x` of circles `a, b` on `branch`, as `a + b sqrt(Q)`.
+/// The terms of [`crossing_side_form`] that depend on circles `a` and `b` alone.
 ///
 /// `D x = (t_a B - t_b d) c_a + (t_b A - t_a d) c_b + s sqrt(Q) (c_a x c_b)` with
-/// `A = |c_a|^2`, `B = |c_b|^2`, `d = c_a . c_b`, `s = +-1`.
-fn crossing_side_form<N: Number>(a: &Row, b: &Row, branch: Branch, k: &Row) -> RootForm<N> {
-    let (ca, cb, ck) = (vector::<N>(a), vector::<N>(b), vector::<N>(k));
-    let (ta, tb, tk) = (N::from_f64(a[3]), N::from_f64(b[3]), N::from_f64(k[3]));
+/// `A = |c_a|^2`, `B = |c_b|^2`, `d = c_a . c_b`, `D = |c_a x c_b|^2`, `s = +-1`: `alpha` and
+/// `beta` are the two coefficients, `n = c_a x c_b`.
+struct CrossingFrame<N> {
+    ca: V3<N>,
+    cb: V3<N>,
+    n: V3<N>,
+    dd: N,
+    alpha: N,
+    beta: N,
+    q: N,
+}
+
+fn crossing_frame<N: Number>(a: &Row, b: &Row) -> CrossingFrame<N> {
+    let (ca, cb) = (vector::<N>(a), vector::<N>(b));
+    let (ta, tb) = (N::from_f64(a[3]), N::from_f64(b[3]));
     let aa = dot(&ca, &ca);
     let bb = dot(&cb, &cb);
     let ab = dot(&ca, &cb);
@@ -383,35 +394,76 @@ fn crossing_side_form<N: Number>(a: &Row, b: &Row, branch: Branch, k: &Row) -> R
     let dd = dot(&n, &n);
     let alpha = ta.clone() * bb.clone() - tb.clone() * ab.clone();
     let beta = tb.clone() * aa.clone() - ta.clone() * ab.clone();
-    let e = alpha * dot(&ca, &ck) + beta * dot(&cb, &ck);
-    let f = dot(&n, &ck);
     let q = dd.clone() - ta.clone() * ta.clone() * bb - tb.clone() * tb.clone() * aa
         + N::from_f64(2.0) * ta * tb * ab;
-    RootForm {
-        a: e - dd * tk,
-        b: match branch {
-            Branch::Plus => f,
-            Branch::Minus => -f,
-        },
+    CrossingFrame {
+        ca,
+        cb,
+        n,
+        dd,
+        alpha,
+        beta,
         q,
     }
+}
+
+impl<N: Number> CrossingFrame<N> {
+    /// `D (x . c_k - t_k)` for the crossing `x` on `branch`, as `a + b sqrt(Q)`.
+    fn side(&self, branch: Branch, k: &Row) -> RootForm<N> {
+        let ck = vector::<N>(k);
+        let tk = N::from_f64(k[3]);
+        let e = self.alpha.clone() * dot(&self.ca, &ck) + self.beta.clone() * dot(&self.cb, &ck);
+        let f = dot(&self.n, &ck);
+        RootForm {
+            a: e - self.dd.clone() * tk,
+            b: match branch {
+                Branch::Plus => f,
+                Branch::Minus => -f,
+            },
+            q: self.q.clone(),
+        }
+    }
+}
+
+/// `D (x . c_k - t_k)` for the crossing `x` of circles `a, b` on `branch`, as `a + b sqrt(Q)`
+/// (see [`CrossingFrame`]).
+fn crossing_side_form<N: Number>(a: &Row, b: &Row, branch: Branch, k: &Row) -> RootForm<N> {
+    crossing_frame(a, b).side(branch, k)
 }
 
 /// On which side of cap `k` the crossing point of circles `a` and `b` on `branch` lies:
 /// `sign(x . c_k - t_k)`, `Positive` = strictly inside cap `k` (strictly nearer to `k` than
 /// to `a` and `b`: `L_k(x) > 1 = L_a(x) = L_b(x)`), `Zero` = on circle `k`, `Negative` =
 /// strictly outside. The crossing point is exact (a point of the unit sphere whose
-/// coordinates involve `sqrt(Q)`).
+/// coordinates involve `sqrt(Q)`). Returns `[k][branch]` for both caps of `ks` and both
+/// crossings, `Branch::Minus` first, for about the cost of one: the terms of `a` and `b` are
+/// shared.
 ///
 /// Requires circles that meet ([`circles_meet`] not `Negative`) with non-parallel centres.
 /// Swapping `a, b` together with the branch gives the same point and the same sign.
-pub fn crossing_side(a: &Row, b: &Row, branch: Branch, k: &Row) -> Sign {
-    float_filter::crossing_side_sign(a, b, branch, k).unwrap_or_else(|| {
-        decide_root_form(
-            || crossing_side_form::<Interval>(a, b, branch, k),
-            || crossing_side_form::<Exact>(a, b, branch, k),
-        )
+pub fn crossing_sides(a: &Row, b: &Row, ks: [&Row; 2]) -> [[Sign; 2]; 2] {
+    let filtered = float_filter::crossing_sides_sign(a, b, ks);
+    std::array::from_fn(|x| {
+        std::array::from_fn(|y| {
+            filtered[x][y].unwrap_or_else(|| {
+                let (branch, k) = (BRANCHES[y], ks[x]);
+                decide_root_form(
+                    || crossing_side_form::<Interval>(a, b, branch, k),
+                    || crossing_side_form::<Exact>(a, b, branch, k),
+                )
+            })
+        })
     })
+}
+
+/// The order of the branches in the results of [`crossing_sides`].
+pub const BRANCHES: [Branch; 2] = [Branch::Minus, Branch::Plus];
+
+/// [`crossing_sides`] of one crossing against one cap.
+#[cfg(test)]
+pub fn crossing_side(a: &Row, b: &Row, branch: Branch, k: &Row) -> Sign {
+    let y = usize::from(branch == BRANCHES[1]);
+    crossing_sides(a, b, [k, k])[0][y]
 }
 
 /// `D ((c_a x c_k) . x)` for the crossing `x` of circles `a, b` on `branch`, as `a + b sqrt(Q)`.

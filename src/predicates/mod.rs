@@ -25,9 +25,11 @@ mod expansion;
 mod orient;
 mod proximity;
 
+#[cfg(test)]
+pub use circles::crossing_side;
 pub use circles::{
-    cap_extent, cap_nonempty, caps_meet, circles_meet, crossing_order, crossing_side,
-    crossing_turn, direction_in_cap, same_direction, vertex_in_cap, Branch,
+    cap_extent, cap_nonempty, caps_meet, circles_meet, crossing_order, crossing_sides,
+    crossing_turn, direction_in_cap, same_direction, vertex_in_cap, Branch, BRANCHES,
 };
 pub use orient::{
     dual_point, orient3_minors_vanish, orient4, plane_normal, plane_normal_of_points, DualPoint,

@@ -178,7 +178,7 @@ fn check_crossing(a: &Row, b: &Row, tally: &mut Tally) {
     for (a, b) in [(a, b), (b, a)] {
         let circle = Circle::of(a);
         for branch in [Branch::Plus, Branch::Minus] {
-            let (x, error) = crossing_point(a, b, branch);
+            let (x, error) = crossing_point(&circle, a, b, branch);
             let (exact, o) = oracle_crossing(a, b, branch);
             let measured = oracle_turn(&o, &fv(&x), &exact).abs();
             let bound = error + circle.point_slack();
@@ -194,8 +194,8 @@ fn check_arc(a: &Row, j: &Row, k: &Row, tally: &mut Tally) {
         return;
     }
     let circle = Circle::of(a);
-    let (x, ex) = crossing_point(a, j, Branch::Plus);
-    let (e, ee) = crossing_point(a, k, Branch::Minus);
+    let (x, ex) = crossing_point(&circle, a, j, Branch::Plus);
+    let (e, ee) = crossing_point(&circle, a, k, Branch::Minus);
     let computed = circle.angle(&x, &e);
     let (exact_x, o) = oracle_crossing(a, j, Branch::Plus);
     let (exact_e, _) = oracle_crossing(a, k, Branch::Minus);

@@ -33,8 +33,8 @@
 //! rounding, is the bound `v'` must exceed.
 
 use super::{
-    centre_gap, crossing_discriminant, crossing_side_form, direction_form, emptiness, vertex_form,
-    Branch, Number, RootForm,
+    centre_gap, crossing_discriminant, crossing_frame, crossing_side_form, direction_form,
+    emptiness, vertex_form, Branch, Number, RootForm, BRANCHES,
 };
 use crate::predicates::{decide, Row, Sign, U};
 use std::ops::{Add, Mul, Neg, Sub};
@@ -209,14 +209,17 @@ pub(super) fn centre_gap_sign(a: &Row, b: &Row) -> Option<Sign> {
     within_one(&[a, b]).then(|| decide(centre_gap::<Float>(a, b).0, *CENTRE_GAP))?
 }
 
-/// The side of cap `k` of a crossing (see `crossing_side`); the branch only flips `b`, which
-/// leaves the bounds unchanged.
+/// The sides of caps `ks` of both crossings of circles `a` and `b` (see `crossing_sides`,
+/// whose order the result has), from one evaluation of the terms of `a` and `b`: the same
+/// operations as separate evaluations of `crossing_side_form`, so the same values and the
+/// same bound (the branch only flips `b`, which leaves the bounds unchanged).
 #[inline]
-pub(super) fn crossing_side_sign(a: &Row, b: &Row, branch: Branch, k: &Row) -> Option<Sign> {
-    if !within_one(&[a, b, k]) {
-        return None;
+pub(super) fn crossing_sides_sign(a: &Row, b: &Row, ks: [&Row; 2]) -> [[Option<Sign>; 2]; 2] {
+    if !within_one(&[a, b, ks[0], ks[1]]) {
+        return [[None; 2]; 2];
     }
-    root_form_sign(crossing_side_form(a, b, branch, k), &CROSSING_SIDE)
+    let frame = crossing_frame::<Float>(a, b);
+    ks.map(|k| BRANCHES.map(|branch| root_form_sign(frame.side(branch, k), &CROSSING_SIDE)))
 }
 
 /// `u . c - t |u|` (see `direction_in_cap`).
@@ -340,9 +343,12 @@ mod tests {
                 assert_eq!(s, emptiness::<Exact>(a).sign());
             }
             if crossing_discriminant::<Exact>(a, b).sign() == Sign::Positive {
-                for branch in [Branch::Plus, Branch::Minus] {
-                    if let Some(s) = crossing_side_sign(a, b, branch, k) {
-                        assert_eq!(s, crossing_side_form::<Exact>(a, b, branch, k).sign());
+                let sides = crossing_sides_sign(a, b, [k, b]);
+                for (ks, k) in sides.iter().zip([k, b]) {
+                    for (s, branch) in ks.iter().zip(BRANCHES) {
+                        if let Some(s) = *s {
+                            assert_eq!(s, crossing_side_form::<Exact>(a, b, branch, k).sign());
+                        }
                     }
                 }
             }
