@@ -30,7 +30,7 @@
 
 use crate::diagram::Diagram;
 use crate::locate::Locator;
-use crate::parallel::map_indices;
+use crate::parallel::map_chunks;
 use crate::predicates::{caps_meet, direction_in_cap, same_direction, Sign};
 use rustc_hash::FxHashMap;
 
@@ -110,43 +110,65 @@ pub fn components(diagram: &Diagram) -> Components {
 pub(crate) fn components_with(diagram: &Diagram, locator: &Locator) -> Components {
     let n = diagram.len();
     let planes = diagram.planes();
-    // The exact tests run in parallel; the joins, in a fixed order, do not depend on it (nor
-    // does the numbering, which is by first appearance).
-    let edges = diagram.edges();
-    let meeting = map_indices(edges.len(), PER_TASK, |e| {
-        let [i, j] = edges[e].cells;
-        !planes.is_point(i) && !planes.is_point(j) && caps_meet(diagram.plane(i), diagram.plane(j))
+    // The exact tests run in parallel, over the cells in the diagram's storage order (their
+    // neighbours' rows and the locator's blocks are then mostly in cache); the components,
+    // and their numbering by first appearance, do not depend on the order of the joins.
+    let order = diagram.storage_order();
+    let meeting = map_chunks(n, PER_TASK, |range, out| {
+        for &i in &order[range] {
+            if planes.is_point(i) {
+                continue;
+            }
+            let row = diagram.plane(i);
+            out.extend(
+                diagram
+                    .neighbors(i)
+                    .iter()
+                    .filter(|&&j| j > i && !planes.is_point(j) && caps_meet(row, diagram.plane(j)))
+                    .map(|&j| [i, j]),
+            );
+        }
     });
-    let partner = map_indices(n, PER_TASK, |k| {
-        let k = k as u32;
-        if planes.is_point(k) {
-            return k;
-        }
-        let owner = planes.owner(k);
-        if owner != k {
-            return owner;
-        }
-        let row = diagram.plane(k);
-        let cell = locator.owner_of_direction(&[row[0], row[1], row[2]]);
-        debug_assert!(
-            !planes.is_point(cell),
-            "bug: a point owns a non-point's centre"
+    let partners = map_chunks(n, PER_TASK, |range, out| {
+        out.extend(
+            order[range]
+                .iter()
+                .map(|&k| (k, partner(diagram, locator, k))),
         );
-        if cell != k && caps_meet(row, diagram.plane(cell)) {
-            cell
-        } else {
-            k
-        }
     });
     let mut sets = DisjointSets::new(n);
-    for (edge, _) in edges.iter().zip(&meeting).filter(|(_, &meet)| meet) {
-        sets.join(edge.cells[0], edge.cells[1]);
+    for [i, j] in meeting {
+        sets.join(i, j);
     }
-    for (k, &p) in partner.iter().enumerate() {
-        sets.join(k as u32, p);
+    for (k, p) in partners {
+        sets.join(k, p);
     }
     join_points(diagram, locator, &mut sets);
     number_by_first_appearance(&mut sets, n)
+}
+
+/// The cap that rules 2 and 3 of the module documentation join to cap `k` (`k` itself when
+/// there is none; points are joined by [`join_points`]).
+fn partner(diagram: &Diagram, locator: &Locator, k: u32) -> u32 {
+    let planes = diagram.planes();
+    if planes.is_point(k) {
+        return k;
+    }
+    let owner = planes.owner(k);
+    if owner != k {
+        return owner;
+    }
+    let row = diagram.plane(k);
+    let cell = locator.owner_of_direction(&[row[0], row[1], row[2]]);
+    debug_assert!(
+        !planes.is_point(cell),
+        "bug: a point owns a non-point's centre"
+    );
+    if cell != k && caps_meet(row, diagram.plane(cell)) {
+        cell
+    } else {
+        k
+    }
 }
 
 /// Join every point cap to the points of the same direction and to the non-point caps

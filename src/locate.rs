@@ -51,8 +51,8 @@ use rustc_hash::{FxHashMap, FxHashSet};
 /// dropped afterwards).
 ///
 /// Layout, chosen so that a walk step reads one short contiguous block: the non-empty cells
-/// are ordered along a Hilbert curve over the cube map of their centres (near on the sphere,
-/// near in memory), and cell `k` is a block of entries: a head (its dual point and its
+/// are in the diagram's storage order, the builder's spatially coherent walk (near on the
+/// sphere, near in memory), and cell `k` is a block of entries: a head (its dual point and its
 /// degree), its generator, then one entry per Delaunay neighbour holding a copy of that
 /// neighbour's dual point and the offset of its block. The bucket grid stores block offsets.
 #[derive(Clone, Debug)]
@@ -74,8 +74,8 @@ pub struct Locator {
     /// edge to that neighbour, between it and the previous neighbour around the cell
     /// (`NO_VERTEX` for a cell without vertices and in the head entries). Read only at ties.
     corners: Vec<u32>,
-    /// For each Voronoi vertex, the smallest generator among its cells, and one of its cells
-    /// that is not a point cap (`NO_VERTEX` when all are points).
+    /// For each Voronoi vertex, the smallest generator among its cells, and the smallest among
+    /// its cells that are not point caps (`NO_VERTEX` when all are points).
     vertex_owner: Vec<[u32; 2]>,
 }
 
@@ -133,28 +133,22 @@ fn bucket_centre(face: usize, column: u32, row: u32, side: u32) -> [f64; 3] {
 }
 
 impl Locator {
-    /// Index `diagram` for point location: O(n log n) for the renumbering sort, then about
-    /// one bucket per cell, each owner found by a short walk from the previous bucket's.
+    /// Index `diagram` for point location: O(n), about one bucket per cell, each owner found
+    /// by a short walk from the previous bucket's.
     pub fn new(diagram: &Diagram) -> Locator {
         let n = diagram.len();
         let cells = diagram.nonempty_count().max(1);
         let side = ((cells as f64 / 6.0).sqrt().max(1.0) as u32)
             .next_power_of_two()
             .min(1024);
-        // Renumber the non-empty cells along the curve.
-        let mut keyed: Vec<(u64, u32)> = (0..n as u32)
+        // The non-empty cells in the diagram's storage order, which is spatially coherent:
+        // the blocks of cells near on the sphere are near in memory, and each loop below
+        // finds the rows and cells it reads in cache most of the time.
+        let generator: Vec<u32> = diagram
+            .storage_order()
+            .into_iter()
             .filter(|&i| diagram.cell(i).is_some())
-            .map(|i| {
-                let r = diagram.plane(i);
-                let (face, x, y) = grid_cell(&[r[0], r[1], r[2]], side);
-                (
-                    (face as u64) << 40 | hilbert::index(x, y, side.trailing_zeros()),
-                    i,
-                )
-            })
             .collect();
-        keyed.sort_unstable();
-        let generator: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
         assert!(
             !generator.is_empty(),
             "bug: a diagram without a non-empty cell"
@@ -162,21 +156,15 @@ impl Locator {
         // Block offsets, then the blocks.
         let mut block = vec![0u32; n];
         let mut total = 0usize;
-        let neighbors: Vec<Vec<u32>> = generator
-            .iter()
-            .map(|&i| {
-                // Every non-empty cell stores its neighbours, also a hemisphere of two caps
-                // (the builder lists the other hemisphere), so the walk needs no fallback.
-                debug_assert!(
-                    diagram.nonempty_count() == 1 || !diagram.neighbors(i).is_empty(),
-                    "bug: a non-empty cell without neighbours"
-                );
-                diagram.neighbors(i).to_vec()
-            })
-            .collect();
-        for (&i, list) in generator.iter().zip(&neighbors) {
+        for &i in &generator {
+            // Every non-empty cell stores its neighbours, also a hemisphere of two caps
+            // (the builder lists the other hemisphere), so the walk needs no fallback.
+            debug_assert!(
+                diagram.nonempty_count() == 1 || !diagram.neighbors(i).is_empty(),
+                "bug: a non-empty cell without neighbours"
+            );
             block[i as usize] = total as u32;
-            total += 2 + list.len();
+            total += 2 + diagram.neighbors(i).len();
         }
         assert!(
             total < u32::MAX as usize,
@@ -188,8 +176,11 @@ impl Locator {
         };
         let mut entries = Vec::with_capacity(total);
         let mut corners = Vec::with_capacity(total);
-        for (&i, list) in generator.iter().zip(&neighbors) {
+        let mut vertex_owner = vec![[NO_VERTEX; 2]; diagram.vertices().len()];
+        let planes = diagram.planes();
+        for &i in &generator {
             let cell = diagram.cell(i).expect("bug: a listed cell is empty");
+            let list = cell.neighbors;
             corners.extend([NO_VERTEX; 2]);
             if cell.vertices.len() == list.len() {
                 corners.extend_from_slice(cell.vertices);
@@ -208,16 +199,11 @@ impl Locator {
                 point: point(j),
                 link: block[j as usize],
             }));
-        }
-        let mut vertex_owner = vec![[NO_VERTEX; 2]; diagram.vertices().len()];
-        for (i, cell) in diagram.cells() {
-            let point = diagram.planes().is_point(i);
+            let not_point = if planes.is_point(i) { NO_VERTEX } else { i };
             for &v in cell.vertices {
                 let slot = &mut vertex_owner[v as usize];
                 slot[0] = slot[0].min(i);
-                if !point && slot[1] == NO_VERTEX {
-                    slot[1] = i;
-                }
+                slot[1] = slot[1].min(not_point);
             }
         }
         let mut locator = Locator {
