@@ -52,9 +52,10 @@ use rustc_hash::{FxHashMap, FxHashSet};
 ///
 /// Layout, chosen so that a walk step reads one short contiguous block: the non-empty cells
 /// are in the diagram's storage order, the builder's spatially coherent walk (near on the
-/// sphere, near in memory), and cell `k` is a block of entries: a head (its dual point and its
-/// degree), its generator, then one entry per Delaunay neighbour holding a copy of that
-/// neighbour's dual point and the offset of its block. The bucket grid stores block offsets.
+/// sphere, near in memory), and cell `k` is a block of entries: a head (the size `|P_k*|_1`
+/// of its dual point and its degree), its generator, then one entry per Delaunay neighbour
+/// `j` holding the difference `P_j* - P_k*` of the dual points and the offset of `j`'s block
+/// (see [`difference_sign`]). The bucket grid stores block offsets.
 #[derive(Clone, Debug)]
 pub struct Locator {
     /// The planes, by generator (for the exact stage).
@@ -100,6 +101,14 @@ enum Tie {
     More,
 }
 
+/// The outcome of one step of a walk: the block of a neighbour with larger proximity, or the
+/// peak.
+#[derive(Clone, Copy, Debug)]
+enum Step {
+    Climb(u32),
+    Peak(Peak),
+}
+
 /// The maximal cell of a walk and the tie at it.
 #[derive(Clone, Copy, Debug)]
 struct Peak {
@@ -107,8 +116,9 @@ struct Peak {
     tie: Tie,
 }
 
-/// A dual point `P* = c / t` rounded to f32 with a link: in a block's head the degree, in its
-/// second entry the generator, in a neighbour entry the neighbour's block.
+/// Three f32 values and a link (see [`Locator`]): in a block's head the size of the cell's
+/// dual point and the degree, in its second entry zeros and the generator, in a neighbour
+/// entry the difference of the dual points and the neighbour's block.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(16))]
 struct Entry {
@@ -170,9 +180,9 @@ impl Locator {
             total < u32::MAX as usize,
             "bug: locator blocks exceed u32 offsets"
         );
-        let point = |i: u32| {
+        let dual_point = |i: u32| {
             let r = diagram.plane(i);
-            [0, 1, 2].map(|k| (r[k] / r[3]) as f32)
+            [0, 1, 2].map(|k| r[k] / r[3])
         };
         let mut entries = Vec::with_capacity(total);
         let mut corners = Vec::with_capacity(total);
@@ -187,17 +197,22 @@ impl Locator {
             } else {
                 corners.extend(list.iter().map(|_| NO_VERTEX));
             }
+            let here = dual_point(i);
+            let size = here[0].abs() + here[1].abs() + here[2].abs();
             entries.push(Entry {
-                point: point(i),
+                point: [size as f32, 0.0, 0.0],
                 link: list.len() as u32,
             });
             entries.push(Entry {
                 point: [0.0; 3],
                 link: i,
             });
-            entries.extend(list.iter().map(|&j| Entry {
-                point: point(j),
-                link: block[j as usize],
+            entries.extend(list.iter().map(|&j| {
+                let there = dual_point(j);
+                Entry {
+                    point: [0, 1, 2].map(|k| (there[k] - here[k]) as f32),
+                    link: block[j as usize],
+                }
             }));
             let not_point = if planes.is_point(i) { NO_VERTEX } else { i };
             for &v in cell.vertices {
@@ -249,31 +264,23 @@ impl Locator {
     }
 
     /// `sign(L_j(u) - L_k(u))` for the cell at block `k` and its neighbour entry `j`, at a
-    /// query `u` with entries of magnitude at most `1 + 2 U`, exactly.
-    ///
-    /// Filter: a dual point rounded to f64 and then to f32 has relative error below
-    /// `2^-24 (1 + 2^-28)` per coordinate, and the f64 dot product adds `gamma(3)`, so the
-    /// computed `u . P~` is within `6e-8 |P|_1` of `u . P` (`|u_k| <= 1 + 2 U`), and the
-    /// computed difference within `6e-8 (|P_j|_1 + |P_k|_1) + U |d|`; `FILTER` doubles that.
-    /// `UNDERFLOW` covers coordinates rounded to zero or subnormal in f32. Any non-finite
-    /// value fails both tests. The exact stage is [`compare_proximity`] on the f64 planes (the
-    /// same sign, as `t > 0`).
+    /// query `u` with entries of magnitude at most `1 + 4 U`, exactly: the float filter
+    /// [`difference_sign`] on the entry's difference of dual points and the size `size_k`
+    /// stored in `k`'s head, then [`compare_proximity`] on the f64 planes (the same sign, as
+    /// `t > 0`).
     #[inline]
-    fn compare(&self, u: &[f64; 3], here: (f64, f64), k: u32, j: &Entry) -> Sign {
-        const FILTER: f64 = 1.2e-7;
-        const UNDERFLOW: f64 = 1e-36;
-        let (value, size) = dot_and_size(u, &j.point);
-        let d = value - here.0;
-        let bound = FILTER * (size + here.1) + UNDERFLOW;
-        if d > bound {
-            Sign::Positive
-        } else if d < -bound {
-            Sign::Negative
-        } else {
+    fn compare(&self, u: &[f64; 3], k: u32, size_k: f64, j: &Entry) -> Sign {
+        difference_sign(u, &j.point, size_k).unwrap_or_else(|| {
             let gj = self.generator_of(j.link);
             let gk = self.generator_of(k);
             compare_proximity(u, &self.rows[gj as usize], &self.rows[gk as usize])
-        }
+        })
+    }
+
+    /// The size `|P_k*|_1` stored in the head of the cell at `block` (see [`difference_sign`]).
+    #[inline]
+    fn size_of(&self, block: u32) -> f64 {
+        f64::from(self.entries[block as usize].point[0])
     }
 
     /// Greedy walk from block `start` to a cell with maximal proximity at unit direction
@@ -281,31 +288,38 @@ impl Locator {
     #[inline]
     fn walk_to_maximum(&self, u: &[f64; 3], start: u32) -> Peak {
         let mut current = start;
-        'climb: loop {
-            let here = dot_and_size(u, &self.entries[current as usize].point);
-            let mut tie = Tie::None;
-            let first = current + 2;
-            for (j, e) in (first..).zip(self.neighbors_of(current)) {
-                match self.compare(u, here, current, e) {
-                    Sign::Positive => {
-                        current = e.link;
-                        continue 'climb;
-                    }
-                    Sign::Zero => {
-                        tie = match tie {
-                            Tie::None => Tie::Edge(j),
-                            Tie::Edge(a) => Tie::Two(a - first, j - first),
-                            _ => Tie::More,
-                        }
-                    }
-                    Sign::Negative => {}
-                }
+        loop {
+            match self.step(u, current) {
+                Step::Climb(next) => current = next,
+                Step::Peak(peak) => return peak,
             }
-            return Peak {
-                block: current,
-                tie,
-            };
         }
+    }
+
+    /// One step of the greedy walk at unit direction `u` from the cell at block `current`:
+    /// to the first neighbour with larger proximity, or, when there is none, the peak.
+    #[inline]
+    fn step(&self, u: &[f64; 3], current: u32) -> Step {
+        let size = self.size_of(current);
+        let mut tie = Tie::None;
+        let first = current + 2;
+        for (j, e) in (first..).zip(self.neighbors_of(current)) {
+            match self.compare(u, current, size, e) {
+                Sign::Positive => return Step::Climb(e.link),
+                Sign::Zero => {
+                    tie = match tie {
+                        Tie::None => Tie::Edge(j),
+                        Tie::Edge(a) => Tie::Two(a - first, j - first),
+                        _ => Tie::More,
+                    }
+                }
+                Sign::Negative => {}
+            }
+        }
+        Step::Peak(Peak {
+            block: current,
+            tie,
+        })
     }
 
     #[inline]
@@ -389,10 +403,10 @@ impl Locator {
     }
 
     /// The blocks of all cells tied with `best` (which has maximal proximity at `u`), `best`
-    /// included: a search over tied neighbours (ties are transitive, so each is tested against
-    /// `best`), with a hash set of the cells seen, so a vertex of degree `k` costs `O(k)`.
+    /// included: a search over tied neighbours (each tied cell has the proximity of `best`,
+    /// so a neighbour ties with `best` iff it ties with the tied cell it neighbours), with a
+    /// hash set of the cells seen, so a vertex of degree `k` costs `O(k)`.
     fn tied_blocks(&self, u: &[f64; 3], best: u32) -> Vec<u32> {
-        let here = dot_and_size(u, &self.entries[best as usize].point);
         let mut tied = vec![best];
         let mut seen: FxHashSet<u32> = FxHashSet::default();
         seen.insert(best);
@@ -400,8 +414,9 @@ impl Locator {
         while next < tied.len() {
             let k = tied[next];
             next += 1;
+            let size = self.size_of(k);
             for j in self.neighbors_of(k) {
-                if !seen.contains(&j.link) && self.compare(u, here, best, j) == Sign::Zero {
+                if !seen.contains(&j.link) && self.compare(u, k, size, j) == Sign::Zero {
                     seen.insert(j.link);
                     tied.push(j.link);
                 }
@@ -424,9 +439,24 @@ impl Locator {
     /// The bucket-centre owner near unit direction `u`.
     #[inline]
     fn start_for(&self, u: &[f64; 3]) -> u32 {
+        self.bucket_owner[self.bucket_of(u) as usize]
+    }
+
+    /// The bucket of unit direction `u` (its index in `bucket_owner`).
+    #[inline]
+    fn bucket_of(&self, u: &[f64; 3]) -> u32 {
         let (face, x, y) = grid_cell(u, self.side);
-        let slot = (face as u32 * self.side + y) * self.side + x;
-        self.bucket_owner[slot as usize]
+        (face as u32 * self.side + y) * self.side + x
+    }
+
+    /// Prefetch the first entries of the cell block at `block`.
+    #[inline]
+    fn prefetch_block(&self, block: u32) {
+        let block = block as usize;
+        prefetch(&self.entries[block]);
+        if let Some(e) = self.entries.get(block + 4) {
+            prefetch(e);
+        }
     }
 
     /// The generator owning direction `u` (any non-zero length; an `[f64; 3]` or a nalgebra
@@ -470,9 +500,11 @@ impl Locator {
     /// `answer(q, peak)` for every point of `points` with a direction `q` (`none` for the
     /// others), appended to `out` in order.
     ///
-    /// Points are processed in chunks: every query's bucket is computed first, then while
-    /// query `q` walks, the bucket of `q + 2 AHEAD` and the first block of `q + AHEAD` are
-    /// prefetched, so the memory latencies of several queries overlap.
+    /// The walks of up to `LANES` queries are interleaved, one step of each in turn: when a
+    /// walk moves to a cell, that cell's block is prefetched and read only after the other
+    /// lanes' steps, so the memory latencies of the walks overlap; each query's bucket is
+    /// prefetched `LANES` queries before its walk starts. Each walk is the one
+    /// [`Locator::walk_to_maximum`] takes, so the answers do not depend on the interleaving.
     #[inline]
     fn batch<T: Copy>(
         &self,
@@ -481,35 +513,47 @@ impl Locator {
         none: T,
         answer: impl Fn(&[f64; 3], Peak) -> T,
     ) {
-        const CHUNK: usize = 256;
-        const AHEAD: usize = 8;
-        let mut queries: Vec<Option<([f64; 3], u32)>> = Vec::with_capacity(CHUNK);
-        for chunk in points.chunks(CHUNK) {
-            queries.clear();
-            queries.extend(chunk.iter().map(|&u| {
-                query_point(u).map(|q| {
-                    let (face, x, y) = grid_cell(&q, self.side);
-                    (q, (face as u32 * self.side + y) * self.side + x)
-                })
-            }));
-            for q in 0..queries.len() {
-                if let Some(Some((_, slot))) = queries.get(q + 2 * AHEAD) {
-                    prefetch(&self.bucket_owner[*slot as usize]);
+        const LANES: usize = 16;
+        let base = out.len();
+        out.resize(base + points.len(), none);
+        let queries: Vec<Option<([f64; 3], u32)>> = points
+            .iter()
+            .map(|&u| query_point(u).map(|q| (q, self.bucket_of(&q))))
+            .collect();
+        // The walks under way: query index, direction, current block.
+        let mut lanes: Vec<(usize, [f64; 3], u32)> = Vec::with_capacity(LANES);
+        let mut next = 0;
+        loop {
+            while lanes.len() < LANES && next < queries.len() {
+                if let Some(Some((_, bucket))) = queries.get(next + LANES) {
+                    prefetch(&self.bucket_owner[*bucket as usize]);
                 }
-                if let Some(Some((_, slot))) = queries.get(q + AHEAD) {
-                    let block = self.bucket_owner[*slot as usize] as usize;
-                    prefetch(&self.entries[block]);
-                    if let Some(e) = self.entries.get(block + 4) {
-                        prefetch(e);
+                if let Some((u, bucket)) = queries[next] {
+                    let block = self.bucket_owner[bucket as usize];
+                    self.prefetch_block(block);
+                    lanes.push((next, u, block));
+                }
+                next += 1;
+            }
+            if lanes.is_empty() {
+                return;
+            }
+            // One step of every lane; a finished lane is replaced by the last one, which has
+            // not yet stepped in this round.
+            let mut k = 0;
+            while k < lanes.len() {
+                let (index, u, block) = lanes[k];
+                match self.step(&u, block) {
+                    Step::Climb(next_block) => {
+                        self.prefetch_block(next_block);
+                        lanes[k].2 = next_block;
+                        k += 1;
+                    }
+                    Step::Peak(peak) => {
+                        out[base + index] = answer(&u, peak);
+                        lanes.swap_remove(k);
                     }
                 }
-                out.push(match queries[q] {
-                    Some((u, slot)) => {
-                        let start = self.bucket_owner[slot as usize];
-                        answer(&u, self.walk_to_maximum(&u, start))
-                    }
-                    None => none,
-                });
             }
         }
     }
@@ -558,14 +602,54 @@ fn direction_key(u: &[f64; 3]) -> [u64; 3] {
         .map(f64::to_bits)
 }
 
-/// `u . p` in f64 and `|p|_1`, for the filter of [`Locator::compare`].
+/// Relative error factor of the filter of [`difference_sign`] on `|D~|_1` (twice the bound).
+const DIFFERENCE_FILTER: f64 = 1.2e-7;
+
+/// Error factor of the filter of [`difference_sign`] on `|P~_k|_1` (over twice the bound).
+const DUAL_POINT_FILTER: f64 = 1e-15;
+
+/// Absolute guard of the filter of [`difference_sign`] against underflow.
+const DIFFERENCE_UNDERFLOW: f64 = 1e-36;
+
+/// `sign(u . (P_j* - P_k*))` for the dual points `P* = c / t` of two planes, when a float
+/// filter decides it: `difference` is `D~ = f32(P~_j - P~_k)` (the f64 dual points
+/// `P~ = fl(c / t)` subtracted in f64, then rounded to f32) and `size_k` is `|P~_k|_1`
+/// rounded to f32. The query `u` has entries of magnitude at most `1 + 4 U`.
+///
+/// Bound, per coordinate `x`, with `U = 2^-53`: `P~_x` is within `U |P_x|` of `P_x`, the f64
+/// difference within `U` of the difference of the `P~` and `D~_x` within `2^-24` of that, so
+/// `D~_x` is within `(2^-24 + 2 U)(1 + 2^-22) |D~_x| + U (|P_jx| + |P_kx|)` of
+/// `P_jx - P_kx`; with `|P_jx| <= |P_kx| + |P_jx - P_kx|` the second term is at most
+/// `2 U (1 + 3 U) |P~_kx|` plus a multiple of `U |D~_x|`. The f64 dot product adds
+/// `gamma(3) sum |u_x D~_x|`. In all, the computed `u . D~` is within
+/// `6.0e-8 |D~|_1 + 2.3e-16 |P~_k|_1` of `u . (P_j - P_k)`, plus underflow: `2^-150` per
+/// coordinate rounded to zero or subnormal in f32, and far less in f64. The constants double
+/// those factors (which also covers the f32 rounding of `size_k`), and
+/// [`DIFFERENCE_UNDERFLOW`] covers the underflow. A non-finite value (a dual point beyond
+/// the f32 range) fails both tests. Because `D~` is the small difference of nearby dual
+/// points rather than the dual points themselves, the filter's error shrinks with the
+/// spacing of the cells, and it decides queries much closer to the bisector than a filter
+/// on the f32 dual points, whose error is about `6e-8 |P|`.
 #[inline]
-fn dot_and_size(u: &[f64; 3], p: &[f32; 3]) -> (f64, f64) {
-    let p = p.map(f64::from);
-    (
-        u[0] * p[0] + u[1] * p[1] + u[2] * p[2],
-        p[0].abs() + p[1].abs() + p[2].abs(),
-    )
+fn difference_sign(u: &[f64; 3], difference: &[f32; 3], size_k: f64) -> Option<Sign> {
+    let (value, bound) = difference_and_bound(u, difference, size_k);
+    if value > bound {
+        Some(Sign::Positive)
+    } else if value < -bound {
+        Some(Sign::Negative)
+    } else {
+        None
+    }
+}
+
+/// The computed `u . D~` of [`difference_sign`] and its error bound.
+#[inline]
+fn difference_and_bound(u: &[f64; 3], difference: &[f32; 3], size_k: f64) -> (f64, f64) {
+    let d = difference.map(f64::from);
+    let value = u[0] * d[0] + u[1] * d[1] + u[2] * d[2];
+    let size = d[0].abs() + d[1].abs() + d[2].abs();
+    let bound = DIFFERENCE_FILTER * size + DUAL_POINT_FILTER * size_k + DIFFERENCE_UNDERFLOW;
+    (value, bound)
 }
 
 /// The query direction exactly, scaled into `[0.5, 1)` by a power of two, or `None` for a
@@ -641,6 +725,91 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The filter of [`difference_sign`] never contradicts the exact comparison on queries
+    /// near the bisectors of Delaunay neighbours, spaced normally, 1e-9 and 1e-12 rad apart, and each
+    /// of its two error factors taken 100 times smaller does: so neither is much larger than
+    /// it needs to be, and the test fails if either were too small.
+    #[test]
+    fn difference_filter_is_sound_and_tight() {
+        let mut state = 17u64;
+        let mut next = || crate::planes::splitmix64(&mut state);
+        let mut uniform = move || (next() >> 11) as f64 / (1u64 << 53) as f64;
+        let mut caps = Vec::new();
+        for i in 0..3_000 {
+            let v = [0, 1, 2].map(|_| 2.0 * uniform() - 1.0);
+            if v == [0.0; 3] {
+                continue;
+            }
+            caps.push(Cap::from_vector(v, 0.02 + 0.03 * uniform(), RadiusUnit::Radians).unwrap());
+            if i % 3 == 0 {
+                // A twin 1e-9 or 1e-12 rad away, of the same radius: dual points as close.
+                let gap = if i % 2 == 0 { 1e-9 } else { 1e-12 };
+                let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                let w = [
+                    v[0] / n + gap * v[1] / n,
+                    v[1] / n - gap * v[0] / n,
+                    v[2] / n,
+                ];
+                caps.push(
+                    Cap::from_vector(w, caps.last().unwrap().radius(), RadiusUnit::Radians)
+                        .unwrap(),
+                );
+            }
+        }
+        let d = diagram(&caps, Method::Hull).unwrap();
+        let locator = Locator::new(&d);
+        let (mut decided, mut wrong, mut wrong_difference, mut wrong_dual) = (0, 0, 0, 0);
+        let mut block = 0u32;
+        let mut queries = 0;
+        while (block as usize) < locator.entries.len() {
+            let size_k = locator.size_of(block);
+            let k = locator.generator_of(block);
+            for e in locator.neighbors_of(block).to_vec() {
+                let j = locator.generator_of(e.link);
+                let (rj, rk) = (&locator.rows[j as usize], &locator.rows[k as usize]);
+                let dual = |r: &Row| [r[0] / r[3], r[1] / r[3], r[2] / r[3]];
+                let (pj, pk) = (dual(rj), dual(rk));
+                let diff = [0, 1, 2].map(|x| pj[x] - pk[x]);
+                let norm2: f64 = diff.iter().map(|x| x * x).sum();
+                for _ in 0..4 {
+                    // A point of the bisector plane `u . D = 0`, moved off it by a relative
+                    // distance between 1e-15 and 1e-5.
+                    let w = [0, 1, 2].map(|_| 2.0 * uniform() - 1.0);
+                    let along = (w[0] * diff[0] + w[1] * diff[1] + w[2] * diff[2]) / norm2;
+                    let off = 10f64.powf(-5.0 - 10.0 * uniform())
+                        * if uniform() < 0.5 { -1.0 } else { 1.0 };
+                    let raw =
+                        [0, 1, 2].map(|x| w[x] - along * diff[x] + off * diff[x] / norm2.sqrt());
+                    let Some(u) = query_point(raw) else { continue };
+                    queries += 1;
+                    let exact = compare_proximity(&u, rj, rk);
+                    let (value, bound) = difference_and_bound(&u, &e.point, size_k);
+                    let size: f64 = e.point.iter().map(|&x| f64::from(x).abs()).sum();
+                    let claims = |bound: f64| {
+                        (value > bound && exact != Sign::Positive)
+                            || (value < -bound && exact != Sign::Negative)
+                    };
+                    if let Some(sign) = difference_sign(&u, &e.point, size_k) {
+                        decided += 1;
+                        wrong += usize::from(sign != exact);
+                    }
+                    let small_difference = bound - 0.99 * DIFFERENCE_FILTER * size;
+                    wrong_difference += usize::from(claims(small_difference));
+                    let small_dual = bound - 0.99 * DUAL_POINT_FILTER * size_k;
+                    wrong_dual += usize::from(claims(small_dual));
+                }
+            }
+            block += 2 + locator.entries[block as usize].link;
+        }
+        assert_eq!(wrong, 0, "the filter contradicted the exact sign");
+        assert!(decided > queries / 10, "{decided} of {queries} decided");
+        assert!(
+            wrong_difference > 0,
+            "DIFFERENCE_FILTER / 100 is never caught"
+        );
+        assert!(wrong_dual > 0, "DUAL_POINT_FILTER / 100 is never caught");
     }
 
     /// At a vertex shared by every cell (caps on the equator, queries at the poles) the tie
