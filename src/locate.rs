@@ -43,7 +43,7 @@
 use crate::cap::{normalise, scale_to_unit_range};
 use crate::diagram::Diagram;
 use crate::hilbert;
-use crate::predicates::{compare_proximity, direction_in_cap, same_direction, Row, Sign};
+use crate::predicates::{compare_proximity, decide, direction_in_cap, same_direction, Row, Sign};
 use crate::prefetch::prefetch;
 use rustc_hash::{FxHashMap, FxHashSet};
 
@@ -633,13 +633,7 @@ const DIFFERENCE_UNDERFLOW: f64 = 1e-36;
 #[inline]
 fn difference_sign(u: &[f64; 3], difference: &[f32; 3], size_k: f64) -> Option<Sign> {
     let (value, bound) = difference_and_bound(u, difference, size_k);
-    if value > bound {
-        Some(Sign::Positive)
-    } else if value < -bound {
-        Some(Sign::Negative)
-    } else {
-        None
-    }
+    decide(value, bound)
 }
 
 /// The computed `u . D~` of [`difference_sign`] and its error bound.
