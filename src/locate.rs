@@ -55,7 +55,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 /// sphere, near in memory), and cell `k` is a block of entries: a head (the size `|P_k*|_1`
 /// of its dual point and its degree), its generator, then one entry per Delaunay neighbour
 /// `j` holding the difference `P_j* - P_k*` of the dual points and the offset of `j`'s block
-/// (see [`difference_sign`]). The bucket grid stores block offsets.
+/// (see `difference_sign`). The bucket grid stores block offsets.
 #[derive(Clone, Debug)]
 pub struct Locator {
     /// The planes, by generator (for the exact stage).
@@ -107,6 +107,14 @@ enum Tie {
 enum Step {
     Climb(u32),
     Peak(Peak),
+}
+
+/// A query's state in [`Locator::batch`]: walking from a block, or at its peak, to be
+/// answered.
+#[derive(Clone, Copy, Debug)]
+enum Lane {
+    Walking(u32),
+    Answering(Peak),
 }
 
 /// The maximal cell of a walk and the tie at it.
@@ -481,7 +489,7 @@ impl Locator {
     /// (see `parallel`).
     pub fn locate_many(&self, points: &[[f64; 3]]) -> Vec<u32> {
         crate::parallel::map_chunks(points.len(), BATCH, |range, out| {
-            self.batch(&points[range], out, self.first_cell, |q, peak| {
+            self.batch(&points[range], out, self.first_cell, false, |q, peak| {
                 self.answer(q, peak)
             })
         })
@@ -491,7 +499,8 @@ impl Locator {
     /// [`Locator::locate_many`].
     pub fn locate_in_union_many(&self, points: &[[f64; 3]]) -> Vec<(u32, bool)> {
         crate::parallel::map_chunks(points.len(), BATCH, |range, out| {
-            self.batch(&points[range], out, (self.first_cell, false), |q, peak| {
+            let none = (self.first_cell, false);
+            self.batch(&points[range], out, none, true, |q, peak| {
                 self.owner_and_membership(q, peak)
             })
         })
@@ -503,7 +512,9 @@ impl Locator {
     /// The walks of up to `LANES` queries are interleaved, one step of each in turn: when a
     /// walk moves to a cell, that cell's block is prefetched and read only after the other
     /// lanes' steps, so the memory latencies of the walks overlap; each query's bucket is
-    /// prefetched `LANES` queries before its walk starts. Each walk is the one
+    /// prefetched `LANES` queries before its walk starts. With `reads_plane` (an `answer`
+    /// that reads the plane of the peak's generator) a walk that has reached its peak
+    /// prefetches that plane and answers one round later. Each walk is the one
     /// [`Locator::walk_to_maximum`] takes, so the answers do not depend on the interleaving.
     #[inline]
     fn batch<T: Copy>(
@@ -511,6 +522,7 @@ impl Locator {
         points: &[[f64; 3]],
         out: &mut Vec<T>,
         none: T,
+        reads_plane: bool,
         answer: impl Fn(&[f64; 3], Peak) -> T,
     ) {
         const LANES: usize = 16;
@@ -520,8 +532,8 @@ impl Locator {
             .iter()
             .map(|&u| query_point(u).map(|q| (q, self.bucket_of(&q))))
             .collect();
-        // The walks under way: query index, direction, current block.
-        let mut lanes: Vec<(usize, [f64; 3], u32)> = Vec::with_capacity(LANES);
+        // The walks under way: query index, direction, state.
+        let mut lanes: Vec<(usize, [f64; 3], Lane)> = Vec::with_capacity(LANES);
         let mut next = 0;
         loop {
             while lanes.len() < LANES && next < queries.len() {
@@ -531,7 +543,7 @@ impl Locator {
                 if let Some((u, bucket)) = queries[next] {
                     let block = self.bucket_owner[bucket as usize];
                     self.prefetch_block(block);
-                    lanes.push((next, u, block));
+                    lanes.push((next, u, Lane::Walking(block)));
                 }
                 next += 1;
             }
@@ -542,18 +554,27 @@ impl Locator {
             // not yet stepped in this round.
             let mut k = 0;
             while k < lanes.len() {
-                let (index, u, block) = lanes[k];
-                match self.step(&u, block) {
-                    Step::Climb(next_block) => {
-                        self.prefetch_block(next_block);
-                        lanes[k].2 = next_block;
-                        k += 1;
-                    }
-                    Step::Peak(peak) => {
-                        out[base + index] = answer(&u, peak);
-                        lanes.swap_remove(k);
-                    }
-                }
+                let (index, u, state) = lanes[k];
+                let peak = match state {
+                    Lane::Walking(block) => match self.step(&u, block) {
+                        Step::Climb(next_block) => {
+                            self.prefetch_block(next_block);
+                            lanes[k].2 = Lane::Walking(next_block);
+                            k += 1;
+                            continue;
+                        }
+                        Step::Peak(peak) if reads_plane => {
+                            prefetch(&self.rows[self.generator_of(peak.block) as usize]);
+                            lanes[k].2 = Lane::Answering(peak);
+                            k += 1;
+                            continue;
+                        }
+                        Step::Peak(peak) => peak,
+                    },
+                    Lane::Answering(peak) => peak,
+                };
+                out[base + index] = answer(&u, peak);
+                lanes.swap_remove(k);
             }
         }
     }
