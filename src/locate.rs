@@ -479,8 +479,8 @@ impl Locator {
 
     /// A generator with maximal proximity at direction `u` taken as it is (no normalisation,
     /// no tie rule): for callers holding an exact direction such as a cap's centre row.
-    /// Requires finite entries of magnitude at most `1 + 2^-51`, not all zero (the filter of
-    /// [`Locator::compare`] assumes `|u_k| <= 1 + 2u`).
+    /// Requires finite entries of magnitude at most `1 + 2^-51`, not all zero (the filter
+    /// [`difference_sign`] assumes `|u_k| <= 1 + 4 U`, `U = 2^-53`).
     pub(crate) fn owner_of_direction(&self, u: &[f64; 3]) -> u32 {
         self.generator_of(self.walk(u, self.start_for(u)))
     }
@@ -743,9 +743,9 @@ mod tests {
     }
 
     /// The filter of [`difference_sign`] never contradicts the exact comparison on queries
-    /// near the bisectors of Delaunay neighbours, spaced normally, 1e-9 and 1e-12 rad apart, and each
-    /// of its two error factors taken 100 times smaller does: so neither is much larger than
-    /// it needs to be, and the test fails if either were too small.
+    /// near the bisectors of Delaunay neighbours spaced normally, 1e-9 and 1e-12 rad apart,
+    /// and with either of its two error factors taken 100 times smaller it does: so neither
+    /// is much larger than it needs to be, and the test fails if either were too small.
     #[test]
     fn difference_filter_is_sound_and_tight() {
         let mut state = 17u64;
