@@ -65,6 +65,104 @@ fn orient4_terms(a: &Row, b: &Row, c: &Row, d: &Row) -> (f64, f64) {
     (det, perm)
 }
 
+// Error bound of `orient4_translated_terms`. With `N_k = t_a c_k - t_k c_a` (which is
+// `t_a t_k (P_k - P_a)` when the rows are caps' planes), the row operations `h_k <- t_a h_k -
+// t_k h_a` for k = b, c, d multiply the determinant by t_a^3 and leave
+// `[h_a; (N_b, 0); (N_c, 0); (N_d, 0)]`, whose determinant is `-t_a det3 [N_b; N_c; N_d]`. So
+// for `t_a != 0`, `det [h_a; h_b; h_c; h_d] = -det3 N / t_a^2`, of the sign of `-det3 N`.
+// Two sources of error:
+// 1. the rows N~ the filter works on: [`row_numerator`] forms each coordinate within its bound
+//    e_kj of N_kj. det3 is multilinear: for one of its six monomials, with A = |N~| + e,
+//    |x_1 x_2 x_3 - x~_1 x~_2 x~_3| <= e_1 A_2 A_3 + |x~_1| e_2 A_3 + |x~_1| |x~_2| e_3;
+//    summed over the monomials, these are the permanents
+//    perm(e_b, A_c, A_d) + perm(|N~_b|, e_c, A_d) + perm(|N~_b|, |N~_c|, e_d);
+// 2. evaluating det3 N~ by minors: two roundings in a minor, one product and two additions,
+//    so within gamma(5) perm(|N~_b|, |N~_c|, |N~_d|).
+// The bound's own evaluation (non-negative terms, a dozen roundings) is covered by the
+// factor 1.0001, and products that underflow by `UNDERFLOW_GUARD`. Its error is a fraction of
+// the rows' differences, not of their size: rows of nearby caps, whose determinant shrinks
+// with the cube of their spacing, are decided here although `orient4_filter` cannot.
+const TRANSLATED_BOUND: f64 = gamma(5);
+
+/// The second filter stage of [`orient4`]: `Some(sign)` when the translated evaluation (see
+/// [`TRANSLATED_BOUND`]) is certain; `None` also when `a` has `t = 0`.
+#[inline(never)]
+pub fn orient4_translated(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
+    let (det, bound) = orient4_translated_terms(a, b, c, d)?;
+    decide(det, bound)
+}
+
+/// `-det3 [N_b; N_c; N_d]` in f64 and its error bound (see [`TRANSLATED_BOUND`]), `None`
+/// when `t_a = 0`.
+pub(super) fn orient4_translated_terms(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<(f64, f64)> {
+    if a[3] == 0.0 {
+        return None;
+    }
+    Some(translated_terms([
+        row_numerator(a, b),
+        row_numerator(a, c),
+        row_numerator(a, d),
+    ]))
+}
+
+/// `-det3 [N_b; N_c; N_d]` in f64 and its error bound (see [`TRANSLATED_BOUND`]), from the
+/// rows `N~_k` and the bounds on the error of their coordinates.
+#[inline]
+fn translated_terms([(x, ex), (y, ey), (z, ez)]: [([f64; 3], [f64; 3]); 3]) -> (f64, f64) {
+    let det = x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0])
+        + x[2] * (y[0] * z[1] - y[1] * z[0]);
+    let magnitude = |v: [f64; 3]| v.map(f64::abs);
+    let (x, y, z) = (magnitude(x), magnitude(y), magnitude(z));
+    let plus = |v: [f64; 3], e: [f64; 3]| [v[0] + e[0], v[1] + e[1], v[2] + e[2]];
+    let bound = TRANSLATED_BOUND * permanent(x, y, z)
+        + permanent(ex, plus(y, ey), plus(z, ez))
+        + permanent(x, ey, plus(z, ez))
+        + permanent(x, y, ez);
+    (-det, bound * 1.0001 + UNDERFLOW_GUARD)
+}
+
+/// The permanent of the 3x3 matrix of rows `u, v, w` (the determinant's six monomials, all
+/// added), for non-negative entries.
+#[inline(always)]
+fn permanent(u: [f64; 3], v: [f64; 3], w: [f64; 3]) -> f64 {
+    u[0] * (v[1] * w[2] + v[2] * w[1])
+        + u[1] * (v[0] * w[2] + v[2] * w[0])
+        + u[2] * (v[0] * w[1] + v[1] * w[0])
+}
+
+/// `N = t_a c_b - t_b c_a` (`t_a t_b (P_b - P_a)` for caps' planes) with a bound on the error
+/// of every coordinate. Each product is split exactly into its rounded value and its error
+/// (`mul_add`), and the difference of the rounded values exactly into its rounded value `s`
+/// and error `r` (two-sum), so the only losses are the sum `g` of the three small parts (two
+/// roundings, within `gamma(2) (|e_1| + |e_2| + |r|)`) and the final `fl(s + g)` (within
+/// `U |N~|`); a product that underflows loses at most 2^-1074 more, which
+/// [`ROW_NUMERATOR_UNDERFLOW`] covers. For nearby rows this is a rounding error of the
+/// difference itself, where the difference of rounded dual points is off by rounding errors of
+/// the points.
+#[inline]
+fn row_numerator(a: &Row, b: &Row) -> ([f64; 3], [f64; 3]) {
+    let mut numerator = [0.0; 3];
+    let mut error = [0.0; 3];
+    for j in 0..3 {
+        let (p1, p2) = (b[j] * a[3], a[j] * b[3]);
+        let (e1, e2) = (b[j].mul_add(a[3], -p1), a[j].mul_add(b[3], -p2));
+        // Knuth's two-sum: s + r = p1 - p2 exactly.
+        let s = p1 - p2;
+        let virtual_p2 = s - p1;
+        let r = (p1 - (s - virtual_p2)) + (-p2 - virtual_p2);
+        let g = (e1 - e2) + r;
+        numerator[j] = s + g;
+        error[j] = (U * numerator[j].abs() + gamma(2) * (e1.abs() + e2.abs() + r.abs()))
+            * (1.0 + 4.0 * U)
+            + ROW_NUMERATOR_UNDERFLOW;
+    }
+    (numerator, error)
+}
+
+/// Absolute error allowance of [`row_numerator`] for products that underflow: four times
+/// 2^-1074, generously.
+const ROW_NUMERATOR_UNDERFLOW: f64 = 1e-300;
+
 /// The exact stage of [`orient4`].
 ///
 /// Floating-point expansions decide it without allocation when every entry is zero or of
@@ -83,7 +181,7 @@ pub(super) fn orient4_integer(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
 /// `sign det [a; b; c; d]`, exactly. See the module documentation for its contract.
 #[inline]
 pub fn orient4(a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
-    match orient4_filter(a, b, c, d) {
+    match orient4_filter(a, b, c, d).or_else(|| orient4_translated(a, b, c, d)) {
         Some(sign) => sign,
         None => {
             count_exact(Counter::Orient4);
@@ -232,7 +330,7 @@ pub fn orient3_minors_vanish(a: &Row, b: &Row, c: &Row) -> bool {
 #[derive(Clone, Debug)]
 pub struct InteriorReference {
     /// `v_h` rounded to f64.
-    approx: Row,
+    pub(super) approx: Row,
     /// Bound on `|approx_j - v_h_j|`.
     error: Row,
     /// `v_h prod_k t_k = sum_k (prod_{l != k} t_l) h_k`, exactly: a dyadic row with the
@@ -324,6 +422,29 @@ impl InteriorReference {
         decide(det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD)
     }
 
+    /// The second filter stage of [`InteriorReference::orient`]: `det [a; b; v_h; d]` as
+    /// [`orient4_translated`] evaluates it, with the rounding of `v_h` added to the bound of
+    /// its row: `N_v = t_a v_c - v_t c_a` moves by at most `|t_a| error_j + |c_aj| error_t`
+    /// when `v_h` moves by `error`. `None` when `t_a = 0`.
+    #[inline(never)]
+    pub fn orient_translated(&self, a: &Row, b: &Row, d: &Row) -> Option<Sign> {
+        let (det, bound) = self.orient_translated_terms(a, b, d)?;
+        decide(det, bound)
+    }
+
+    /// The value [`InteriorReference::orient_translated`] decides on and its error bound.
+    pub(super) fn orient_translated_terms(&self, a: &Row, b: &Row, d: &Row) -> Option<(f64, f64)> {
+        if a[3] == 0.0 {
+            return None;
+        }
+        let (v, mut ev) = row_numerator(a, &self.approx);
+        for (j, e) in ev.iter_mut().enumerate() {
+            *e += (a[3].abs() * self.error[j] + a[j].abs() * self.error[3]) * (1.0 + 4.0 * U);
+        }
+        let (det, bound) = translated_terms([row_numerator(a, b), (v, ev), row_numerator(a, d)]);
+        Some((det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD))
+    }
+
     /// The exact stage of [`InteriorReference::orient`]: floating-point expansions decide it
     /// without allocation unless it is within about 2^-104 of zero relative to its terms (or an
     /// entry is outside the expansions' range); big-integer arithmetic otherwise.
@@ -360,7 +481,10 @@ impl InteriorReference {
     /// `sign det [a; b; v_h; d]`, exactly (see the type's documentation for its meaning).
     /// Entries of `a, b, d` must be finite with magnitude at most 2.
     pub fn orient(&self, a: &Row, b: &Row, d: &Row) -> Sign {
-        match self.orient_filter(a, b, d) {
+        match self
+            .orient_filter(a, b, d)
+            .or_else(|| self.orient_translated(a, b, d))
+        {
             Some(sign) => sign,
             None => {
                 count_exact(Counter::Reference);
@@ -455,8 +579,10 @@ impl ReferenceLine<'_> {
 /// (oriented so that `a, b, c` run counter-clockwise seen from the side it points to): the
 /// direction of the Voronoi vertex where the cells of `a, b, c` meet. Not a predicate but a
 /// rounded construction, accurate to about [`NORMAL_ACCURACY`] relative:
-/// `(P_b - P_a) x (P_c - P_a)` in f64 when its error bound allows that, else (dual points very
-/// close together, as for caps in a tiny region) the exact cofactors, rounded. `None` when the three dual points are collinear.
+/// `(P_b - P_a) x (P_c - P_a)` in f64 when its error bound allows that, else (dual points
+/// close together) the same product of the rows' numerators `t_a t_k (P_k - P_a)`, formed
+/// nearly exactly, when its bound allows, else the exact cofactors, rounded. `None` when the
+/// three dual points are collinear.
 pub fn plane_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
     let points = [a, b, c].map(dual_point);
     plane_normal_of_points([&points[0], &points[1], &points[2]], || [*a, *b, *c])
@@ -498,13 +624,39 @@ pub fn plane_normal_of_points(
     let (big1, big2) = (largest(&d1), largest(&d2));
     let delta = 3.0 * U * m;
     let error = 2.0 * (2.0 * delta * (big1 + big2) + 2.0 * delta * delta + 6.0 * U * big1 * big2);
-    let size = largest(&normal);
-    let normal = if size.is_finite() && size > UNDERFLOW_GUARD && error <= size * NORMAL_ACCURACY {
+    let accurate = |normal: &[f64; 3], error: f64| {
+        let size = largest(normal);
+        size.is_finite() && size > UNDERFLOW_GUARD && error <= size * NORMAL_ACCURACY
+    };
+    let normal = if accurate(&normal, error) {
         normal
     } else {
-        count_exact(Counter::Other);
+        // The dual points' own rounding dominates the bound when they are close together;
+        // the rows' numerators `N = t_a t_k (P_k - P_a)` (`row_numerator`) have an error
+        // relative to their own size, and for caps' rows (`t > 0`) the same direction.
         let [a, b, c] = rows();
-        exact_normal(&a, &b, &c)?
+        let ((d1, e1), (d2, e2)) = (row_numerator(&a, &b), row_numerator(&a, &c));
+        let normal = [
+            d1[1] * d2[2] - d1[2] * d2[1],
+            d1[2] * d2[0] - d1[0] * d2[2],
+            d1[0] * d2[1] - d1[1] * d2[0],
+        ];
+        // As above, with an error bound per row.
+        let (delta1, delta2) = (largest(&e1), largest(&e2));
+        let (big1, big2) = (largest(&d1), largest(&d2));
+        let error = 2.0
+            * (2.0 * (delta1 * big2 + delta2 * big1)
+                + 2.0 * delta1 * delta2
+                + 6.0 * U * big1 * big2);
+        if a[3] > 0.0 && b[3] > 0.0 && c[3] > 0.0 && accurate(&normal, error) {
+            // Numerators can be tiny (caps a subnormal apart), so the normal is brought to
+            // size 1 before its squares are taken; one more rounding per coordinate.
+            let size = largest(&normal);
+            normal.map(|x| x / size)
+        } else {
+            count_exact(Counter::Other);
+            exact_normal(&a, &b, &c)?
+        }
     };
     let scale = 1.0 / normal.iter().map(|x| x * x).sum::<f64>().sqrt();
     Some(normal.map(|x| x * scale))
@@ -512,7 +664,7 @@ pub fn plane_normal_of_points(
 
 /// `-k_xyz` evaluated exactly (one common power-of-two scale for all columns keeps the
 /// direction) and rounded, scaled to magnitude about 2^60.
-fn exact_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
+pub(super) fn exact_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
     let rows = dyadic_rows(&[a, b, c]);
     let base = rows
         .iter()

@@ -11,7 +11,9 @@
 //! sign, and the per-thread exact counter grows by one exactly when the filter abstains.
 //! Random inputs come from fixed seeds.
 
-use super::orient::{orient4_exact, orient4_filter};
+use super::orient::{
+    exact_normal, orient4_exact, orient4_filter, orient4_translated, orient4_translated_terms,
+};
 use super::proximity::{compare_proximity_exact, compare_proximity_filter};
 use super::*;
 use num_rational::BigRational as Rational;
@@ -178,6 +180,14 @@ fn check_orient4(case: &str, a: &Row, b: &Row, c: &Row, d: &Row) -> Sign {
             "{case}: orient4_filter WRONG SIGN on {rows:?}"
         );
     }
+    let translated = orient4_translated(a, b, c, d);
+    if let Some(sign) = translated {
+        assert_eq!(
+            sign, expected,
+            "{case}: orient4_translated WRONG SIGN on {rows:?}"
+        );
+    }
+    let filter = filter.or(translated);
     assert_eq!(
         orient4_exact(a, b, c, d),
         expected,
@@ -310,6 +320,14 @@ fn check_reference(case: &str, reference: &[Row; 4], a: &Row, b: &Row, d: &Row) 
             "{case}: reference filter WRONG SIGN on {rows:?}"
         );
     }
+    let translated = interior.orient_translated(a, b, d);
+    if let Some(sign) = translated {
+        assert_eq!(
+            sign, expected,
+            "{case}: reference translated stage WRONG SIGN on {rows:?}"
+        );
+    }
+    let filter = filter.or(translated);
     assert_eq!(
         interior.orient_exact(a, b, d),
         expected,
@@ -349,7 +367,9 @@ fn check_reference_line(
     if let Some(sign) = filter {
         assert_eq!(sign, expected, "{case}: line filter WRONG SIGN on {rows:?}");
     }
-    let fallback = filter.is_none() && interior.orient_filter(a, b, d).is_none();
+    let fallback = filter.is_none()
+        && interior.orient_filter(a, b, d).is_none()
+        && interior.orient_translated(a, b, d).is_none();
     let before = exact_counts();
     let sign = line.orient(a, b);
     let counted = exact_counts().since(&before);

@@ -244,6 +244,130 @@ fn orient4_contract_beyond_a_counter_clockwise_facet_is_negative() {
     }
 }
 
+/// Four caps with centres within about `spread` of one direction whose planes pass through
+/// one point up to rounding: rows of nearby caps, degenerate but for the rounding of `t`.
+fn close_caps_through_one_point(rng: &mut ChaCha8Rng, spread: f64) -> [Row; 4] {
+    let axis = unit_vector(rng);
+    let p = axis.map(|x| x * rng.gen_range(0.3..0.99));
+    std::array::from_fn(|_| {
+        let offset = unit_vector(rng);
+        let c: [f64; 3] = std::array::from_fn(|j| axis[j] + spread * offset[j]);
+        let norm = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        let c = c.map(|x| x / norm);
+        [c[0], c[1], c[2], c[0] * p[0] + c[1] * p[1] + c[2] * p[2]]
+    })
+}
+
+/// Four caps with centres within about `spread` of one direction and random radii.
+fn close_caps(rng: &mut ChaCha8Rng, spread: f64) -> [Row; 4] {
+    let axis = unit_vector(rng);
+    let t = rng.gen_range(0.05..0.999);
+    std::array::from_fn(|_| {
+        let offset = unit_vector(rng);
+        let c: [f64; 3] = std::array::from_fn(|j| axis[j] + spread * offset[j]);
+        let norm = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        let c = c.map(|x| x / norm);
+        [c[0], c[1], c[2], t * rng.gen_range(1.0 - spread..1.0)]
+    })
+}
+
+#[test]
+fn orient4_translated_decides_close_caps() {
+    // Where the rows' spacing is small, orient4_filter's bound (a fraction of the rows' size)
+    // exceeds the determinant; the translated stage's (a fraction of the spacing) must not.
+    let mut rng = rng(13);
+    for spread in [1e-3, 1e-6, 1e-9] {
+        let (mut plain, mut translated) = (0, 0);
+        for _ in 0..2_000 {
+            let rows = close_caps(&mut rng, spread);
+            check_orient4("close caps", &rows[0], &rows[1], &rows[2], &rows[3]);
+            plain += usize::from(orient4_filter(&rows[0], &rows[1], &rows[2], &rows[3]).is_some());
+            translated +=
+                usize::from(orient4_translated(&rows[0], &rows[1], &rows[2], &rows[3]).is_some());
+        }
+        assert!(
+            translated >= 1_990,
+            "spread {spread}: only {translated} of 2000 decided"
+        );
+        if spread <= 1e-6 {
+            assert!(
+                plain < 100,
+                "spread {spread}: orient4_filter decided {plain}: not hard"
+            );
+        }
+    }
+}
+
+#[test]
+fn orient4_translated_is_sound_and_tight() {
+    // Nearby caps through one point: each check_orient4 compares the stage with the exact
+    // sign, and a bound a hundred times smaller must give some wrong sign, so the bound is not
+    // loose beyond use.
+    let mut rng = rng(14);
+    let mut wrong_with_smaller_bound = 0;
+    for spread in [1e-2, 1e-4, 1e-7] {
+        for _ in 0..5_000 {
+            let rows = close_caps_through_one_point(&mut rng, spread);
+            let expected = check_orient4(
+                "close, through one point",
+                &rows[0],
+                &rows[1],
+                &rows[2],
+                &rows[3],
+            );
+            let (det, bound) =
+                orient4_translated_terms(&rows[0], &rows[1], &rows[2], &rows[3]).unwrap();
+            if decide(det, bound / 100.0).is_some_and(|sign| sign != expected) {
+                wrong_with_smaller_bound += 1;
+            }
+        }
+    }
+    assert!(
+        wrong_with_smaller_bound > 0,
+        "a hundred times smaller bound was never wrong: the bound is loose"
+    );
+}
+
+#[test]
+fn reference_translated_decides_close_rows_and_is_tight() {
+    // The reference is the centroid of four caps whose dual points are nearly coplanar (as
+    // when most caps lie on one circle), and the rows a, b, d are nearby caps near that plane:
+    // the translated stage must decide nearly all, and a bound a hundred times smaller must
+    // give some wrong sign.
+    let mut rng = rng(15);
+    let (mut decided, mut total, mut wrong_with_smaller_bound) = (0, 0, 0);
+    for spread in [1e-2, 1e-4, 1e-6] {
+        for _ in 0..2_000 {
+            let reference = close_caps_through_one_point(&mut rng, 0.5);
+            let rows = close_caps(&mut rng, spread);
+            let (a, b) = (&rows[0], &rows[1]);
+            // d = a + x (b - a) + y t_a (v - P_a), rounded: on the plane of P_a, P_b and v
+            // but for rounding, and near a.
+            let v = InteriorReference::new(reference).approx;
+            let (x, y) = (rng.gen_range(-1.0..1.0), spread * rng.gen_range(-1.0..1.0));
+            let toward_v = |j: usize| v[j] * (a[3] / v[3]) - a[j];
+            let d: Row = std::array::from_fn(|j| a[j] + x * (b[j] - a[j]) + y * toward_v(j));
+            let d = &d;
+            let expected = check_reference("close rows", &reference, a, b, d);
+            let interior = InteriorReference::new(reference);
+            total += 1;
+            decided += usize::from(interior.orient_translated(a, b, d).is_some());
+            let (det, bound) = interior.orient_translated_terms(a, b, d).unwrap();
+            if decide(det, bound / 100.0).is_some_and(|sign| sign != expected) {
+                wrong_with_smaller_bound += 1;
+            }
+        }
+    }
+    assert!(
+        decided * 10 >= total * 9,
+        "decided only {decided} of {total}"
+    );
+    assert!(
+        wrong_with_smaller_bound > 0,
+        "a hundred times smaller bound was never wrong: the bound is loose"
+    );
+}
+
 // ------------------------------------------------------------------------------------------
 // orient3_minors_vanish.
 
@@ -483,4 +607,53 @@ fn reference_line_close_points_and_extreme_exponents() {
         answered >= 270,
         "line filter answered only {answered} of 300"
     );
+}
+
+#[test]
+fn plane_normal_of_close_and_subnormal_rows_is_accurate() {
+    // Every stage of plane_normal (differences of dual points, the rows' numerators, the
+    // exact cofactors) must give a unit normal within its accuracy of the exact direction,
+    // also when the numerators are far below 1e-154 (their squares underflow).
+    let mut rng = rng(16);
+    let mut cases: Vec<[Row; 3]> = vec![
+        [
+            [0.0, 0.0, -1.0, 2.83276944882399e-16],
+            [0.0, 9.338383725264207e-155, -1.0, 2.83276944882399e-16],
+            [0.0, 0.0, 1.0, 1.0],
+        ],
+        [
+            [0.0, 0.0, 1.0, 1.0],
+            [0.0, 0.0, -1.0, 2.83276944882399e-16],
+            [0.0, 1e-300, -1.0, 2.83276944882399e-16],
+        ],
+    ];
+    for spread in [1e-2, 1e-5, 1e-8, 1e-11] {
+        for _ in 0..500 {
+            let rows = close_caps(&mut rng, spread);
+            cases.push([rows[0], rows[1], rows[2]]);
+        }
+    }
+    for [a, b, c] in cases {
+        for [p, q, r] in [
+            [a, b, c],
+            [b, c, a],
+            [c, a, b],
+            [a, c, b],
+            [c, b, a],
+            [b, a, c],
+        ] {
+            let normal = plane_normal(&p, &q, &r).expect("not collinear");
+            let exact = exact_normal(&p, &q, &r).unwrap();
+            let length = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let exact = exact.map(|x| x / length);
+            let gap = (0..3)
+                .map(|j| (normal[j] - exact[j]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                gap < 1e-10,
+                "{normal:?} against {exact:?} for {:?}",
+                [p, q, r]
+            );
+        }
+    }
 }
