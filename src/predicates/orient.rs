@@ -423,9 +423,10 @@ impl InteriorReference {
     }
 
     /// The second filter stage of [`InteriorReference::orient`]: `det [a; b; v_h; d]` as
-    /// [`orient4_translated`] evaluates it, with the rounding of `v_h` added to the bound of
-    /// its row: `N_v = t_a v_c - v_t c_a` moves by at most `|t_a| error_j + |c_aj| error_t`
-    /// when `v_h` moves by `error`. `None` when `t_a = 0`.
+    /// [`orient4_translated`] evaluates it, with the reference's row taken as its two leading
+    /// parts (`lead + second`, about 106 bits of the exact `scaled`), so that its numerator
+    /// `N_v = t_a v_c - v_t c_a` is accurate to a rounding of itself even when the reference
+    /// lies as close to `a` as the caps do to each other. `None` when `t_a = 0`.
     #[inline(never)]
     pub fn orient_translated(&self, a: &Row, b: &Row, d: &Row) -> Option<Sign> {
         let (det, bound) = self.orient_translated_terms(a, b, d)?;
@@ -437,9 +438,17 @@ impl InteriorReference {
         if a[3] == 0.0 {
             return None;
         }
-        let (v, mut ev) = row_numerator(a, &self.approx);
-        for (j, e) in ev.iter_mut().enumerate() {
-            *e += (a[3].abs() * self.error[j] + a[j].abs() * self.error[3]) * (1.0 + 4.0 * U);
+        // The numerator of `scaled = lead + second + rest`, a positive multiple of v_h: the
+        // numerator is linear in the row, `rest` moves it by at most
+        // `|t_a| tail_j + |c_aj| tail_t`, and adding the two parts rounds once more.
+        let ((lead, lead_error), (second, second_error)) =
+            (row_numerator(a, &self.lead), row_numerator(a, &self.second));
+        let mut v = [0.0; 3];
+        let mut ev = [0.0; 3];
+        for j in 0..3 {
+            v[j] = lead[j] + second[j];
+            let rest = a[3].abs() * self.tail[j] + a[j].abs() * self.tail[3];
+            ev[j] = (lead_error[j] + second_error[j] + U * v[j].abs() + rest) * (1.0 + 4.0 * U);
         }
         let (det, bound) = translated_terms([row_numerator(a, b), (v, ev), row_numerator(a, d)]);
         Some((det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD))
