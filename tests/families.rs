@@ -388,3 +388,49 @@ fn big_cells_of_nearly_coincident_caps_sum_to_the_sphere() {
         assert!((total - 4.0 * PI).abs() < 1e-12, "areas sum to {total}");
     });
 }
+
+/// Caps whose dual points lie closer together than the rows' rounding (a square of 1e-7
+/// degrees), and caps on one circle with one more at the pole (all but one dual point in one
+/// plane): nearly every determinant is tiny against the rows' size, and the filters on the
+/// rows' differences must decide nearly all of them, so that these families cost about what
+/// generic inputs do. The exact stages of `orient4` and of the reference test run at most once
+/// per fifty caps (before those filters: tens of times per cap); what remains is mostly the
+/// circle's quadruples of dual points that are coplanar exactly.
+#[test]
+fn near_degenerate_families_are_decided_by_the_difference_filters() {
+    use spherical_laguerre::internal::exact_fallbacks;
+    let deg = spherical_laguerre::RadiusUnit::Degrees;
+    let n = 10_000;
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(31);
+    let tiny: Vec<Cap> = (0..n)
+        .map(|_| {
+            let (dx, dy): (f64, f64) = (
+                rand::Rng::gen_range(&mut rng, 0.0..1e-7),
+                rand::Rng::gen_range(&mut rng, 0.0..1e-7),
+            );
+            Cap::from_lon_lat(37.0 + dx, 23.0 + dy, 1.0, deg).unwrap()
+        })
+        .collect();
+    let cone: Vec<Cap> = (0..n)
+        .map(|k| Cap::from_lon_lat(360.0 * k as f64 / n as f64 - 180.0, 30.0, 0.01, deg).unwrap())
+        .chain([Cap::from_lon_lat(0.0, 90.0, 0.01, deg).unwrap()])
+        .collect();
+    for (name, caps) in [
+        ("caps inside 1e-7 degrees", tiny),
+        ("a circle and a pole", cone),
+    ] {
+        for method in METHODS {
+            let before = exact_fallbacks();
+            // Validated and certified exactly (`common::build`).
+            let diagram = build(name, &caps, method);
+            let after = exact_fallbacks();
+            let (orient4, reference) = (after[0] - before[0], after[1] - before[1]);
+            assert!(
+                orient4 + reference <= n as u64 / 50,
+                "{name}, {}: {orient4} orient4 and {reference} reference exact stages",
+                method.name()
+            );
+            assert_eq!(diagram.len(), caps.len());
+        }
+    }
+}
