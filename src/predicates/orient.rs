@@ -93,8 +93,27 @@ pub fn orient4_translated(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<Sign> {
 }
 
 /// `-det3 [N_b; N_c; N_d]` in f64 and its error bound (see [`TRANSLATED_BOUND`]), `None`
-/// when `t_a = 0`.
+/// when `t_a = 0`. Compiled a second time with fused multiply-add instructions, which it runs
+/// when the processor has them: the exact splits of [`row_numerator`] are then single
+/// instructions rather than library calls. Both give the same values (`mul_add` rounds once
+/// either way).
 pub(super) fn orient4_translated_terms(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<(f64, f64)> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the processor has FMA, the only feature the function is compiled for.
+        return unsafe { orient4_translated_terms_fma(a, b, c, d) };
+    }
+    orient4_translated_terms_portable(a, b, c, d)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn orient4_translated_terms_fma(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<(f64, f64)> {
+    orient4_translated_terms_portable(a, b, c, d)
+}
+
+#[inline(always)]
+fn orient4_translated_terms_portable(a: &Row, b: &Row, c: &Row, d: &Row) -> Option<(f64, f64)> {
     if a[3] == 0.0 {
         return None;
     }
@@ -107,7 +126,7 @@ pub(super) fn orient4_translated_terms(a: &Row, b: &Row, c: &Row, d: &Row) -> Op
 
 /// `-det3 [N_b; N_c; N_d]` in f64 and its error bound (see [`TRANSLATED_BOUND`]), from the
 /// rows `N~_k` and the bounds on the error of their coordinates.
-#[inline]
+#[inline(always)]
 fn translated_terms([(x, ex), (y, ey), (z, ez)]: [([f64; 3], [f64; 3]); 3]) -> (f64, f64) {
     let det = x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0])
         + x[2] * (y[0] * z[1] - y[1] * z[0]);
@@ -139,7 +158,7 @@ fn permanent(u: [f64; 3], v: [f64; 3], w: [f64; 3]) -> f64 {
 /// [`ROW_NUMERATOR_UNDERFLOW`] covers. For nearby rows this is a rounding error of the
 /// difference itself, where the difference of rounded dual points is off by rounding errors of
 /// the points.
-#[inline]
+#[inline(always)]
 fn row_numerator(a: &Row, b: &Row) -> ([f64; 3], [f64; 3]) {
     let mut numerator = [0.0; 3];
     let mut error = [0.0; 3];
@@ -433,8 +452,26 @@ impl InteriorReference {
         decide(det, bound)
     }
 
-    /// The value [`InteriorReference::orient_translated`] decides on and its error bound.
+    /// The value [`InteriorReference::orient_translated`] decides on and its error bound,
+    /// with fused multiply-add instructions when the processor has them (as for
+    /// [`orient4_translated_terms`]).
     pub(super) fn orient_translated_terms(&self, a: &Row, b: &Row, d: &Row) -> Option<(f64, f64)> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the processor has FMA, the only feature the function is compiled for.
+            return unsafe { self.orient_translated_terms_fma(a, b, d) };
+        }
+        self.orient_translated_terms_portable(a, b, d)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    unsafe fn orient_translated_terms_fma(&self, a: &Row, b: &Row, d: &Row) -> Option<(f64, f64)> {
+        self.orient_translated_terms_portable(a, b, d)
+    }
+
+    #[inline(always)]
+    fn orient_translated_terms_portable(&self, a: &Row, b: &Row, d: &Row) -> Option<(f64, f64)> {
         if a[3] == 0.0 {
             return None;
         }
