@@ -154,8 +154,8 @@ fn permanent(u: [f64; 3], v: [f64; 3], w: [f64; 3]) -> f64 {
 /// (`mul_add`), and the difference of the rounded values exactly into its rounded value `s`
 /// and error `r` (two-sum), so the only losses are the sum `g` of the three small parts (two
 /// roundings, within `gamma(2) (|e_1| + |e_2| + |r|)`) and the final `fl(s + g)` (within
-/// `U |N~|`); a product that underflows loses at most 2^-1074 more, which
-/// [`ROW_NUMERATOR_UNDERFLOW`] covers. For nearby rows this is a rounding error of the
+/// `U |N~|`); a product that underflows, or whose error term does (products below about
+/// 2^-969), loses at most 2^-1074 more, which [`ROW_NUMERATOR_UNDERFLOW`] covers. For nearby rows this is a rounding error of the
 /// difference itself, where the difference of rounded dual points is off by rounding errors of
 /// the points.
 #[inline(always)]
@@ -695,8 +695,9 @@ pub fn plane_normal_of_points(
                 + 2.0 * delta1 * delta2
                 + 6.0 * U * big1 * big2);
         if a[3] > 0.0 && b[3] > 0.0 && c[3] > 0.0 && accurate(&normal, error) {
-            // Numerators can be tiny (caps a subnormal apart), so the normal is brought to
-            // size 1 before its squares are taken; one more rounding per coordinate.
+            // Numerators can be tiny (a cap of radius next to 90 degrees against one whose
+            // centre has a component near 1e-155), and below about 1e-154 the squares of the
+            // normal underflow: it is brought to size 1 first, one more rounding per coordinate.
             let size = largest(&normal);
             normal.map(|x| x / size)
         } else {
