@@ -422,7 +422,7 @@ fn near_degenerate_families_are_decided_by_the_difference_filters() {
         for method in METHODS {
             let before = exact_fallbacks();
             // Validated and certified exactly (`common::build`).
-            let diagram = build(name, &caps, method);
+            build(name, &caps, method);
             let after = exact_fallbacks();
             let (orient4, reference) = (after[0] - before[0], after[1] - before[1]);
             assert!(
@@ -430,7 +430,6 @@ fn near_degenerate_families_are_decided_by_the_difference_filters() {
                 "{name}, {}: {orient4} orient4 and {reference} reference exact stages",
                 method.name()
             );
-            assert_eq!(diagram.len(), caps.len());
         }
     }
 }

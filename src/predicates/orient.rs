@@ -15,6 +15,7 @@ use super::bigint::Integer;
 use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
 use super::expansion::{orient4_expansion, orient4_expansion_plus};
 use super::{count_exact, decide, gamma, Counter, Row, Sign, U, UNDERFLOW_GUARD};
+use crate::vector::cross;
 
 // Error bound of `orient4_filter`. Each of the 24 monomials `a_i b_j c_k d_l` is rounded by one
 // product and one difference inside each 2x2 minor (2 + 2), the product of the two minors (1),
@@ -155,9 +156,9 @@ fn permanent(u: [f64; 3], v: [f64; 3], w: [f64; 3]) -> f64 {
 /// and error `r` (two-sum), so the only losses are the sum `g` of the three small parts (two
 /// roundings, within `gamma(2) (|e_1| + |e_2| + |r|)`) and the final `fl(s + g)` (within
 /// `U |N~|`); a product that underflows, or whose error term does (products below about
-/// 2^-969), loses at most 2^-1074 more, which [`ROW_NUMERATOR_UNDERFLOW`] covers. For nearby rows this is a rounding error of the
-/// difference itself, where the difference of rounded dual points is off by rounding errors of
-/// the points.
+/// 2^-969), loses at most 2^-1074 more, which [`ROW_NUMERATOR_UNDERFLOW`] covers. For nearby
+/// rows this is a rounding error of the difference itself, where the difference of rounded
+/// dual points is off by rounding errors of the points.
 #[inline(always)]
 fn row_numerator(a: &Row, b: &Row) -> ([f64; 3], [f64; 3]) {
     let mut numerator = [0.0; 3];
@@ -656,11 +657,7 @@ pub fn plane_normal_of_points(
 ) -> Option<[f64; 3]> {
     let d1 = [pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]];
     let d2 = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
-    let normal = [
-        d1[1] * d2[2] - d1[2] * d2[1],
-        d1[2] * d2[0] - d1[0] * d2[2],
-        d1[0] * d2[1] - d1[1] * d2[0],
-    ];
+    let normal = cross(d1, d2);
     // Each dual point coordinate is off by at most U |P| (one division); a difference adds one
     // rounding, so every d entry is within delta = 3 U M of the exact one (M the largest
     // coordinate). A cross product entry is then within 2 delta (D1 + D2) + 2 delta^2 plus its own
@@ -682,11 +679,7 @@ pub fn plane_normal_of_points(
         // relative to their own size, and for caps' rows (`t > 0`) the same direction.
         let [a, b, c] = rows();
         let ((d1, e1), (d2, e2)) = (row_numerator(&a, &b), row_numerator(&a, &c));
-        let normal = [
-            d1[1] * d2[2] - d1[2] * d2[1],
-            d1[2] * d2[0] - d1[0] * d2[2],
-            d1[0] * d2[1] - d1[1] * d2[0],
-        ];
+        let normal = cross(d1, d2);
         // As above, with an error bound per row.
         let (delta1, delta2) = (largest(&e1), largest(&e2));
         let (big1, big2) = (largest(&d1), largest(&d2));
