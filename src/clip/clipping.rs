@@ -11,7 +11,11 @@
 //!    cuts nothing. The ascent starts at a vertex of degree 3 when the previous new face has
 //!    one, and scans each vertex's half-edges outward from its first one, which at a vertex of
 //!    the previous new face is next to that face: near the previous clip, where the next one
-//!    tends to lie, so a vertex of high degree is not scanned through.
+//!    tends to lie, so a vertex of high degree is not scanned through. When the first
+//!    [`SCAN_BEFORE_FAN`] half-edges of a vertex do not increase `f`, a binary search over the
+//!    vertex's planes ([`super::fan`]) finds an increasing edge or proves there is none in a
+//!    logarithmic number of tests: an ascent that ends at a vertex of degree `D` (the plane's
+//!    cell is empty) then costs `log D`, not `D`.
 //! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
 //!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
 //!    On the way it lists the half-edge pairs the clip frees (the free list is not read again
@@ -30,6 +34,7 @@
 //!    existing edge lying in plane `e` is kept and relabelled as an edge of face `e`, so no
 //!    zero-length edge and no zero angle is ever made.
 
+use super::fan::SCAN_BEFORE_FAN;
 use super::polytope::{Polytope, FREE};
 use crate::predicates::{orient4, InteriorReference, Row, Sign};
 
@@ -47,7 +52,7 @@ pub(super) enum Side {
 impl Side {
     /// The side recorded in a stamp of the current generation.
     #[inline]
-    fn from_stamp(stamp: u32) -> Side {
+    pub(super) fn from_stamp(stamp: u32) -> Side {
         match stamp & 3 {
             1 => Side::Out,
             2 => Side::On,
@@ -109,7 +114,7 @@ thread_local! {
 
 /// One unit of [`WORK`] (nothing outside tests).
 #[inline]
-fn work() {
+pub(super) fn work() {
     #[cfg(test)]
     WORK.with(|w| w.set(w.get() + 1));
 }
@@ -148,6 +153,7 @@ impl Polytope {
             return Clip::Missed;
         };
         let first_entry = self.classify_cut(scratch, rows, e, seed);
+        self.update_fans(scratch.generation);
         self.trace_new_face(scratch, rows, e, first_entry);
         self.release_cut(scratch);
         let vertex = self.stitch(scratch, e);
@@ -197,10 +203,12 @@ impl Polytope {
         let mut v = start;
         // The half-edge of `v` back along the last move, if any.
         let mut back = None;
-        'walk: loop {
+        loop {
             if self.side(generation, rows, v, e) == Side::Out {
                 return Some(v);
             }
+            let mut scanned = 0;
+            let mut increasing = None;
             for h in self.half_edges_outward(v) {
                 work();
                 if back == Some(h) {
@@ -209,12 +217,18 @@ impl Polytope {
                 let a = &rows[self.start(h) as usize];
                 let b = &rows[self.end(h) as usize];
                 if line.orient(a, b) == Sign::Positive {
-                    v = self.across(h);
-                    back = Some(h ^ 1);
-                    continue 'walk;
+                    increasing = Some(h);
+                    break;
+                }
+                scanned += 1;
+                if scanned == SCAN_BEFORE_FAN {
+                    increasing = self.increasing_half_edge(v, rows, &line);
+                    break;
                 }
             }
-            return None;
+            let h = increasing?;
+            v = self.across(h);
+            back = Some(h ^ 1);
         }
     }
 

@@ -22,6 +22,7 @@
 //! Nothing here uses Algorithm 2.
 
 mod clipping;
+mod fan;
 mod flat;
 mod polytope;
 #[cfg(test)]

@@ -23,6 +23,7 @@
 //! - free vertex slots have `first == FREE` and are listed in `free_vertices`; free half-edge
 //!   pairs are listed by their even index in `free_pairs` and are referenced by nothing.
 
+use super::fan::Fans;
 use crate::diagram::FacetComplex;
 use rustc_hash::FxHashMap;
 
@@ -40,6 +41,8 @@ pub(super) struct Polytope {
     pub(super) vertices: Vec<Vertex>,
     pub(super) free_vertices: Vec<u32>,
     pub(super) free_pairs: Vec<u32>,
+    /// Random access to the cycles of high-degree vertices, for the ascent.
+    pub(super) fans: Fans,
 }
 
 /// One half-edge.
@@ -344,6 +347,7 @@ impl Polytope {
                 problems.push(format!("half-edge {h}: its twin is in no cycle"));
             }
         }
+        problems.extend(self.check_fans());
         problems
     }
 }

@@ -709,6 +709,129 @@ fn a_vertex_of_high_degree_costs_no_work_per_clip() {
     assert!(compare(&clip, &hull).is_empty());
 }
 
+#[test]
+fn empty_cells_beside_a_vertex_of_high_degree_cost_little_work() {
+    // As above, plus a smaller cap at every equator centre: its dual point lies on the flat
+    // facet of the equator's dual points, inside it once its neighbours are clipped, so its
+    // clip cuts nothing, and the ascent that proves it ends at the polytope vertex of that
+    // facet, whose degree grows to k. A scan of that vertex's half-edges per empty cell would
+    // add up to about k^2 / 2 units of work.
+    let k = 3000;
+    let lon = |i: usize| 360.0 * i as f64 / k as f64;
+    let cap = |lon: f64, lat: f64, r: f64| Cap::from_lon_lat(lon, lat, r, RadiusUnit::Degrees);
+    let mut caps: Vec<Cap> = (0..k).map(|i| cap(lon(i), 0.0, 1.0).unwrap()).collect();
+    caps.extend((0..k).map(|i| cap(lon(i), 0.0, 0.5).unwrap()));
+    caps.push(cap(0.0, 90.0, 1.0).unwrap());
+    let planes = Planes::new(&caps);
+    WORK.with(|w| w.set(0));
+    let complex = dual_complex(&planes);
+    let work = WORK.with(|w| w.get());
+    let n = caps.len() as u64;
+    assert!(work < 80 * n, "{work} units of work for {n} caps");
+    check_complex(&planes, &complex);
+    let clip = build(planes.clone(), complex, Method::Clip);
+    assert_eq!(clip.nonempty_count(), k + 1);
+    assert!(clip.validate().is_ok());
+    let hull = crate::diagram_of_planes(planes, Method::Hull);
+    assert!(compare(&clip, &hull).is_empty());
+}
+
+/// Caps on the equator and on latitude 60, a cap of random radius at every one of their
+/// centres (cut or not by its neighbours), random caps between, and `below` caps south of the
+/// equator: the hull has a facet of high degree in the equator's plane, until a cap below it
+/// is clipped.
+fn two_rings(seed: u64, below: usize) -> Vec<Cap> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let k = 150;
+    let cap =
+        |lon: f64, lat: f64, r: f64| Cap::from_lon_lat(lon, lat, r, RadiusUnit::Degrees).unwrap();
+    let mut caps = Vec::new();
+    for lat in [0.0, 60.0] {
+        for i in 0..k {
+            let lon = 360.0 * i as f64 / k as f64;
+            caps.push(cap(lon, lat, 1.0));
+            caps.push(cap(lon, lat, rng.gen_range(0.2..1.2)));
+        }
+    }
+    for _ in 0..60 {
+        let (lon, lat) = (rng.gen_range(0.0..360.0), rng.gen_range(5.0..50.0));
+        caps.push(cap(lon, lat, rng.gen_range(0.5..3.0)));
+    }
+    for _ in 0..below {
+        caps.push(cap(
+            rng.gen_range(0.0..360.0),
+            rng.gen_range(-80.0..-60.0),
+            1.0,
+        ));
+    }
+    caps
+}
+
+#[test]
+fn fan_searches_agree_with_a_scan_of_every_half_edge() {
+    // After every clip, every fan is a valid sample of its vertex's cycle, and its search
+    // answers as a scan of all the vertex's half-edges does, for rows of every kind. With no
+    // cap below the equator the equator's facet vertex keeps its fan through many clips that
+    // restitch it; with two, it is cut off while it has one.
+    for (seed, below) in [(91, 0), (92, 2)] {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let planes = Planes::new(&two_rings(seed, below));
+        let order = SpatialOrder::new(&planes, &planes.distinct(), seed);
+        let rows = order.rows(&planes);
+        let Simplex::Tetrahedron(simplex) = initial_simplex(&rows, &order.insertion) else {
+            panic!("a flat family");
+        };
+        let reference = InteriorReference::new(simplex.map(|i| rows[i as usize]));
+        let mut polytope = Polytope::from_cycles(&tetrahedron_cycles(&rows, simplex));
+        let mut scratch = Scratch::default();
+        let (mut hint, mut searched, mut none) = (0, 0, 0);
+        for &e in &order.insertion {
+            if simplex.contains(&e) {
+                continue;
+            }
+            if let Clip::Cut { vertex } = polytope.clip(&mut scratch, &rows, e, hint, &reference) {
+                hint = vertex;
+            }
+            // Every vertex of high degree gets a fan, so that fans live through many clips.
+            let high: Vec<u32> = polytope
+                .alive()
+                .filter(|&v| polytope.half_edges(v).count() > 32)
+                .collect();
+            for v in high {
+                polytope.increasing_half_edge(v, &rows, &reference.line(&rows[e as usize]));
+            }
+            assert_eq!(polytope.check(), Vec::<String>::new(), "seed {seed}");
+            for v in polytope.fan_vertices() {
+                for _ in 0..50 {
+                    let probe = &rows[rng.gen_range(0..rows.len())];
+                    let line = reference.line(probe);
+                    let increases = |polytope: &Polytope, h: u32| {
+                        let [a, b] = [polytope.start(h), polytope.end(h)];
+                        line.orient(&rows[a as usize], &rows[b as usize]) == Sign::Positive
+                    };
+                    let any = polytope.half_edges(v).any(|h| increases(&polytope, h));
+                    let found = polytope.increasing_half_edge(v, &rows, &line);
+                    assert_eq!(
+                        found.is_some(),
+                        any,
+                        "seed {seed}, vertex {v}, probe {probe:?}"
+                    );
+                    if let Some(h) = found {
+                        assert!(increases(&polytope, h));
+                        assert_eq!(polytope.edges[h as usize].vertex, v);
+                    }
+                    searched += 1;
+                    none += usize::from(found.is_none());
+                }
+            }
+        }
+        assert!(
+            searched > 1000 && none > 100,
+            "seed {seed}: {searched} searches, {none} with no answer"
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Equal caps on a latitude circle: dual points coplanar exactly or up to rounding, and facets
 // with many corners, on which the clips once went quadratic.

@@ -33,7 +33,7 @@ pub use circles::{
 };
 pub use orient::{
     dual_point, orient3_minors_vanish, orient4, plane_normal, plane_normal_of_points, DualPoint,
-    InteriorReference, Orient4Cache,
+    InteriorReference, Orient4Cache, ReferenceLine,
 };
 pub use proximity::{compare_proximity, proportional};
 
