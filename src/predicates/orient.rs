@@ -163,20 +163,28 @@ fn permanent(u: [f64; 3], v: [f64; 3], w: [f64; 3]) -> f64 {
 fn row_numerator(a: &Row, b: &Row) -> ([f64; 3], [f64; 3]) {
     let mut numerator = [0.0; 3];
     let mut error = [0.0; 3];
-    for j in 0..3 {
+    for (j, (s, g, small)) in row_numerator_parts(a, b).into_iter().enumerate() {
+        numerator[j] = s + g;
+        error[j] =
+            (U * numerator[j].abs() + gamma(2) * small) * (1.0 + 4.0 * U) + ROW_NUMERATOR_UNDERFLOW;
+    }
+    (numerator, error)
+}
+
+/// The parts of [`row_numerator`] per coordinate: `(s, g, |e_1| + |e_2| + |r|)`, with
+/// `N = s + g` but for the roundings of `g`, within `gamma(2) (|e_1| + |e_2| + |r|)`, and the
+/// underflow allowance.
+#[inline(always)]
+fn row_numerator_parts(a: &Row, b: &Row) -> [(f64, f64, f64); 3] {
+    std::array::from_fn(|j| {
         let (p1, p2) = (b[j] * a[3], a[j] * b[3]);
         let (e1, e2) = (b[j].mul_add(a[3], -p1), a[j].mul_add(b[3], -p2));
         // Knuth's two-sum: s + r = p1 - p2 exactly.
         let s = p1 - p2;
         let virtual_p2 = s - p1;
         let r = (p1 - (s - virtual_p2)) + (-p2 - virtual_p2);
-        let g = (e1 - e2) + r;
-        numerator[j] = s + g;
-        error[j] = (U * numerator[j].abs() + gamma(2) * (e1.abs() + e2.abs() + r.abs()))
-            * (1.0 + 4.0 * U)
-            + ROW_NUMERATOR_UNDERFLOW;
-    }
-    (numerator, error)
+        (s, (e1 - e2) + r, e1.abs() + e2.abs() + r.abs())
+    })
 }
 
 /// Absolute error allowance of [`row_numerator`] for products that underflow: four times
@@ -674,32 +682,107 @@ pub fn plane_normal_of_points(
     let normal = if accurate(&normal, error) {
         normal
     } else {
-        // The dual points' own rounding dominates the bound when they are close together;
-        // the rows' numerators `N = t_a t_k (P_k - P_a)` (`row_numerator`) have an error
-        // relative to their own size, and for caps' rows (`t > 0`) the same direction.
         let [a, b, c] = rows();
-        let ((d1, e1), (d2, e2)) = (row_numerator(&a, &b), row_numerator(&a, &c));
-        let normal = cross(d1, d2);
-        // As above, with an error bound per row.
-        let (delta1, delta2) = (largest(&e1), largest(&e2));
-        let (big1, big2) = (largest(&d1), largest(&d2));
-        let error = 2.0
-            * (2.0 * (delta1 * big2 + delta2 * big1)
-                + 2.0 * delta1 * delta2
-                + 6.0 * U * big1 * big2);
-        if a[3] > 0.0 && b[3] > 0.0 && c[3] > 0.0 && accurate(&normal, error) {
-            // Numerators can be tiny (a cap of radius next to 90 degrees against one whose
-            // centre has a component near 1e-155), and below about 1e-154 the squares of the
-            // normal underflow: it is brought to size 1 first, one more rounding per coordinate.
-            let size = largest(&normal);
-            normal.map(|x| x / size)
-        } else {
-            count_exact(Counter::Other);
-            exact_normal(&a, &b, &c)?
+        match numerator_normal(&a, &b, &c) {
+            Some(normal) => normal,
+            None => {
+                count_exact(Counter::Other);
+                exact_normal(&a, &b, &c)?
+            }
         }
     };
     let scale = 1.0 / normal.iter().map(|x| x * x).sum::<f64>().sqrt();
     Some(normal.map(|x| x * scale))
+}
+
+/// The second stage of [`plane_normal_of_points`], `N_b x N_c` for the rows' numerators
+/// `N_k = t_a t_k (P_k - P_a)` (see [`row_numerator`]), scaled to largest coordinate 1, when
+/// its bound shows [`NORMAL_ACCURACY`]; `None` otherwise, and when some `t` is not positive
+/// (then the direction may differ). The dual points' own rounding dominates the first stage's
+/// bound when they are close together; here the error is relative to the result itself.
+///
+/// Each numerator coordinate is kept as the unevaluated sum `s + g` of [`row_numerator`],
+/// within `gamma(2) (|e_1| + |e_2| + |r|)` of the exact value (about `u^2 |N|`). A coordinate
+/// `u_i v_j - u_j v_i` of the cross product is then the two-sum of the exactly split products
+/// of the high parts, plus nine small terms (the split's low parts, the two-sum's error and
+/// the products with low parts, each about `u` of a product) summed in f64, within
+/// `gamma(10)` of their absolute sum; the final addition rounds once more, `U |x|`. The
+/// numerators' own errors `e, f` add `e_i (|v_j| + f_j) + |u_i| f_j + e_j (|v_i| + f_i) +
+/// |u_j| f_i`, and `UNDERFLOW_GUARD` covers products that underflow. The result is accurate to
+/// a few units in the last place of itself, however small it is against the products: the
+/// thin facets of dual points on one plane but for rounding (caps on one latitude circle),
+/// whose normal is a small difference of two products, stay out of exact arithmetic.
+fn numerator_normal(a: &Row, b: &Row, c: &Row) -> Option<[f64; 3]> {
+    let (normal, error) = numerator_normal_terms(a, b, c)?;
+    let size = normal.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    (size.is_finite() && size > UNDERFLOW_GUARD && error <= size * NORMAL_ACCURACY)
+        .then(|| normal.map(|x| x / size))
+}
+
+/// `N_b x N_c` in f64 and a bound on the error of every coordinate (see
+/// [`numerator_normal`]), `None` when some `t` is not positive. Compiled a second time with
+/// fused multiply-add instructions, run when the processor has them; the values are the same
+/// either way.
+pub(super) fn numerator_normal_terms(a: &Row, b: &Row, c: &Row) -> Option<([f64; 3], f64)> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the processor has FMA, the only feature the function is compiled for.
+        return unsafe { numerator_normal_terms_fma(a, b, c) };
+    }
+    numerator_normal_terms_portable(a, b, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn numerator_normal_terms_fma(a: &Row, b: &Row, c: &Row) -> Option<([f64; 3], f64)> {
+    numerator_normal_terms_portable(a, b, c)
+}
+
+#[inline(always)]
+fn numerator_normal_terms_portable(a: &Row, b: &Row, c: &Row) -> Option<([f64; 3], f64)> {
+    if !(a[3] > 0.0 && b[3] > 0.0 && c[3] > 0.0) {
+        return None;
+    }
+    // Each numerator coordinate as the unevaluated sum `high + low`, off by at most `error`.
+    let parts = |p: &Row, q: &Row| {
+        row_numerator_parts(p, q).map(|(s, g, small)| {
+            let error = gamma(2) * small * (1.0 + 4.0 * U) + ROW_NUMERATOR_UNDERFLOW;
+            (s, g, error)
+        })
+    };
+    let (u, v) = (parts(a, b), parts(a, c));
+    let size = |x: (f64, f64, f64)| x.0.abs() + x.1.abs();
+    let mut normal = [0.0; 3];
+    let mut error = 0.0f64;
+    for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        let ((ui, ui_low, ei), (uj, uj_low, ej)) = (u[i], u[j]);
+        let ((vi, vi_low, fi), (vj, vj_low, fj)) = (v[i], v[j]);
+        // The high parts' products split exactly, and their difference by two-sum.
+        let (p, q) = (ui * vj, uj * vi);
+        let (p_low, q_low) = (ui.mul_add(vj, -p), uj.mul_add(vi, -q));
+        let high = p - q;
+        let virtual_q = high - p;
+        let rest = (p - (high - virtual_q)) + (-q - virtual_q);
+        let terms = [
+            rest,
+            p_low,
+            -q_low,
+            ui * vj_low,
+            ui_low * vj,
+            -(uj * vi_low),
+            -(uj_low * vi),
+            ui_low * vj_low,
+            -(uj_low * vi_low),
+        ];
+        normal[k] = high + terms.iter().sum::<f64>();
+        let magnitude: f64 = terms.iter().map(|x| x.abs()).sum();
+        let propagated =
+            ei * (size(v[j]) + fj) + size(u[i]) * fj + ej * (size(v[i]) + fi) + size(u[j]) * fi;
+        error =
+            error.max(U * (1.0 + 4.0 * U) * normal[k].abs() + gamma(10) * magnitude + propagated);
+    }
+    // Doubled for safety, as the first stage's bound; its own evaluation inflated.
+    Some((normal, 2.0 * error * 1.0001 + UNDERFLOW_GUARD))
 }
 
 /// `-k_xyz` evaluated exactly (one common power-of-two scale for all columns keeps the

@@ -12,7 +12,8 @@
 //! Random inputs come from fixed seeds.
 
 use super::orient::{
-    exact_normal, orient4_exact, orient4_filter, orient4_translated, orient4_translated_terms,
+    exact_normal, numerator_normal_terms, orient4_exact, orient4_filter, orient4_translated,
+    orient4_translated_terms,
 };
 use super::proximity::{compare_proximity_exact, compare_proximity_filter};
 use super::*;

@@ -657,3 +657,78 @@ fn plane_normal_of_close_and_subnormal_rows_is_accurate() {
         }
     }
 }
+
+/// Three caps on latitude `lat` (degrees), `spacing` degrees apart in longitude, of random
+/// radii: dual points on one plane but for rounding, a thin facet of the hull.
+fn latitude_triple(rng: &mut ChaCha8Rng, lat: f64, spacing: f64) -> [Row; 3] {
+    use crate::cap::{Cap, RadiusUnit};
+    let lon = rng.gen_range(-180.0..170.0);
+    let radius = rng.gen_range(0.001..5.0);
+    let caps: Vec<Cap> = (0..3)
+        .map(|k| {
+            let lon = lon + k as f64 * spacing;
+            Cap::from_lon_lat(lon, lat, radius, RadiusUnit::Degrees).unwrap()
+        })
+        .collect();
+    let planes = crate::planes::Planes::new(&caps);
+    let rows = planes.rows();
+    [rows[0], rows[1], rows[2]]
+}
+
+#[test]
+fn numerator_normal_is_sound_and_tight_and_decides_thin_facets() {
+    // Every coordinate of the second stage's N_b x N_c is within its bound of the exact value
+    // (in rationals), a bound a hundred times smaller is exceeded somewhere, and the thin
+    // facets of caps on one latitude circle, which the first stage cannot resolve, are
+    // decided here rather than by the exact cofactors.
+    use num_traits::ToPrimitive;
+    let mut rng = rng(17);
+    let exact = |x: f64| Rational::from_float(x).unwrap();
+    let (mut thin, mut thin_decided, mut exceeded_by_smaller) = (0, 0, 0);
+    let mut cases: Vec<([Row; 3], bool)> = Vec::new();
+    for spacing in [1e-2, 1e-3, 3.6e-3, 1e-4, 1e-5] {
+        for _ in 0..300 {
+            let lat = rng.gen_range(-80.0..80.0);
+            cases.push((latitude_triple(&mut rng, lat, spacing), true));
+        }
+    }
+    for spread in [1e-2, 1e-5, 1e-8] {
+        for _ in 0..300 {
+            let rows = close_caps(&mut rng, spread);
+            cases.push(([rows[0], rows[1], rows[2]], false));
+        }
+    }
+    for ([a, b, c], is_thin) in cases {
+        let (normal, bound) = numerator_normal_terms(&a, &b, &c).expect("t > 0");
+        let numerator = |p: &Row, q: &Row| -> [Rational; 3] {
+            std::array::from_fn(|j| exact(p[3]) * exact(q[j]) - exact(q[3]) * exact(p[j]))
+        };
+        let (u, v) = (numerator(&a, &b), numerator(&a, &c));
+        let mut worst = 0.0f64;
+        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+            let value = &u[i] * &v[j] - &u[j] * &v[i];
+            let gap = (exact(normal[k]) - value).abs();
+            assert!(
+                gap <= exact(bound),
+                "coordinate {k} off by more than {bound:e} for {:?}",
+                [a, b, c]
+            );
+            worst = worst.max(gap.to_f64().unwrap());
+        }
+        exceeded_by_smaller += usize::from(worst > bound / 100.0);
+        if is_thin {
+            thin += 1;
+            let before = exact_counts();
+            plane_normal(&a, &b, &c).expect("not collinear");
+            thin_decided += usize::from(exact_counts().since(&before).other == 0);
+        }
+    }
+    assert!(
+        exceeded_by_smaller > 0,
+        "a hundred times smaller bound was never exceeded: the bound is loose"
+    );
+    assert!(
+        thin_decided * 10 >= thin * 9,
+        "{thin_decided} of {thin} thin facets decided"
+    );
+}
