@@ -13,9 +13,9 @@
 //!    the previous new face is next to that face: near the previous clip, where the next one
 //!    tends to lie, so a vertex of high degree is not scanned through. When the first
 //!    [`SCAN_BEFORE_FAN`] half-edges of a vertex do not increase `f`, a binary search over the
-//!    vertex's planes ([`super::fan`]) finds an increasing edge or proves there is none in a
-//!    logarithmic number of tests: an ascent that ends at a vertex of degree `D` (the plane's
-//!    cell is empty) then costs `log D`, not `D`.
+//!    vertex's planes ([`super::fan`]) finds an increasing edge or proves there is none in
+//!    about `log D + 2 sqrt(D)` tests for degree `D`: an ascent that ends at a vertex of high
+//!    degree (the plane's cell is empty) does not scan all its half-edges.
 //! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
 //!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
 //!    On the way it lists the half-edge pairs the clip frees (the free list is not read again
@@ -26,7 +26,8 @@
 //!    neighbour) and one new vertex on every edge from an `Out` to an `In` vertex. The run of
 //!    half-edges an `On` vertex keeps is found from its two ends next to the cut side, without
 //!    walking the run (it can hold almost all of a high-degree vertex's half-edges).
-//! 4. [`Polytope::release_cut`]: the `Out` vertices go back to the free list.
+//! 4. [`Polytope::release_cut`]: the `Out` vertices go back to the free list, and the freed
+//!    half-edge pairs are marked as owned by no vertex.
 //! 5. [`Polytope::stitch`]: every boundary vertex keeps its run of half-edges towards `In`
 //!    neighbours and gains two half-edges on face `e`, linked to its neighbours along the
 //!    boundary. At an `On` vertex this drops every face whose angle lies on the cut side
@@ -127,6 +128,8 @@ const MAX_GENERATION: u32 = u32::MAX >> 2;
 pub(super) struct Scratch {
     generation: u32,
     cut: Vec<u32>,
+    /// Where the half-edge pairs freed by the current clip start in the free list.
+    freed_from: usize,
     elements: Vec<Element>,
     links: Vec<[u32; 2]>,
 }
@@ -153,7 +156,6 @@ impl Polytope {
             return Clip::Missed;
         };
         let first_entry = self.classify_cut(scratch, rows, e, seed);
-        self.update_fans(scratch.generation);
         self.trace_new_face(scratch, rows, e, first_entry);
         self.release_cut(scratch);
         let vertex = self.stitch(scratch, e);
@@ -241,6 +243,7 @@ impl Polytope {
     /// neighbour met, from its half-edge back to the cut set (see [`Polytope::on_entry`]).
     fn classify_cut(&mut self, scratch: &mut Scratch, rows: &[Row], e: u32, seed: u32) -> Entry {
         let generation = scratch.generation;
+        scratch.freed_from = self.free_pairs.len();
         scratch.cut.clear();
         scratch.cut.push(seed);
         let (mut first_in, mut last_on) = (None, None);
@@ -413,11 +416,16 @@ impl Polytope {
         }
     }
 
-    /// Stage 4: free the `Out` vertices (their half-edge pairs were listed in stage 2).
+    /// Stage 4: free the `Out` vertices, and mark the half-edge pairs stage 2 freed as owned
+    /// by no vertex (a fan's sample may still name them, see [`super::fan`]).
     fn release_cut(&mut self, scratch: &Scratch) {
         for &v in &scratch.cut {
             self.vertices[v as usize].first = FREE;
             self.free_vertices.push(v);
+        }
+        for &h in &self.free_pairs[scratch.freed_from..] {
+            self.edges[h as usize].vertex = FREE;
+            self.edges[(h ^ 1) as usize].vertex = FREE;
         }
     }
 

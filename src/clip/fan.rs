@@ -1,18 +1,17 @@
 //! The ascent's question at a vertex of high degree, whether any of its edges increases the
-//! clip's linear function, answered in about `2 sqrt(D)` edge tests for degree `D` by a
-//! bisection over a sample of the vertex's half-edges that is kept up to date as the vertex
-//! changes.
+//! clip's linear function, answered in about `log D + 2 sqrt(D)` edge tests for degree `D`
+//! by a bisection over a sample of the vertex's half-edges, kept from clip to clip.
 //!
 //! In the dual, a polytope vertex `V` is a facet of the hull whose corners `f_0, f_1, ...`
-//! (its planes, counter-clockwise from outside) form a convex polygon with no three
-//! consecutive corners on a line (an invariant of [`Polytope`]); its half-edge from corner `f`
-//! is the hull edge from `f` to the next corner. Write `P(a, b, x)` for
-//! `InteriorReference::orient(a, b, x)`, the sign of `det [a; b; v; x]` with `v` the interior
-//! reference: an alternating form in `a, b, x`, unchanged by cyclic permutations. Edge
-//! `a -> b` increases `f(y) = y . (P_e* - v)` iff `P(a, b, e)` is positive: `e` lies beyond the
-//! plane through `v` and the edge. So no edge of `V` increases iff `e` lies in the closed cone
-//! `C` from `v` over the polygon, the intersection of the half-spaces `P(a, b, .) <= 0` of its
-//! edges.
+//! (its planes, counter-clockwise from outside) form a convex polygon; no three consecutive
+//! corners lie on a line (an invariant of [`Polytope`]), so the polygon is strictly convex.
+//! Its half-edge from corner `f` is the hull edge from `f` to the next corner. Write
+//! `P(a, b, x)` for `InteriorReference::orient(a, b, x)`, the sign of `det [a; b; v; x]` with `v`
+//! the interior reference: an alternating form in `a, b, x`, unchanged by cyclic permutations.
+//! Edge `a -> b` increases `f(y) = y . (P_e* - v)` iff `P(a, b, e)` is positive: `e` lies beyond
+//! the plane through `v` and the edge. So no edge of `V` increases iff `e` lies in the closed
+//! cone `C` from `v` over the polygon, the intersection of the half-spaces `P(a, b, .) <= 0` of
+//! its edges.
 //!
 //! The sample `s_0, ..., s_{m-1}` (`m >= 3`) is a sub-sequence of the corners in cyclic order;
 //! between `s_j` and `s_{j+1}` lies the chain `j` of consecutive edges. The polygon is strictly
@@ -27,23 +26,29 @@
 //! - for `j = 0`: `g(s_1) >= 0` and no edge of chain 0 increasing;
 //! - for `j = m - 1`: `g(s_{m-1}) <= 0` and no edge of chain `m - 1` increasing.
 //!
-//! The search takes piece 0 if `g(s_1) > 0`, piece `m - 1` if `g(s_{m-1}) < 0`, and otherwise
-//! bisects while keeping `g(s_lo) <= 0 <= g(s_hi)`, from `lo = 1`, `hi = m - 1`, until
-//! `hi = lo + 1`: `e` then satisfies the conditions on the diagonals of piece `lo`. It tests the
-//! edges of that piece's chain: one that increases is the answer; if none does, `e` lies in
-//! the cone over the piece, inside `C`, and no edge of `V` increases. Every sign is exact, and
-//! nothing depends on how `g` varies between the ends of the bracket.
+//! (Piece 0 or `m - 1` is a segment when its chain is one edge; it is only chosen on a strict
+//! sign, `g(s_1) > 0` or `g(s_{m-1}) < 0`, which makes that edge increasing.) The search takes
+//! piece 0 if `g(s_1) > 0`, piece `m - 1` if `g(s_{m-1}) < 0`, and otherwise bisects while
+//! keeping `g(s_lo) <= 0 <= g(s_hi)`, from `lo = 1`, `hi = m - 1`, until `hi = lo + 1`: `e`
+//! then satisfies the conditions on the diagonals of piece `lo`. It tests the edges of that
+//! piece's chain: one that increases is the answer; if none does, `e` lies in the cone over the
+//! piece, inside `C`, and no edge of `V` increases. Every sign is exact, and nothing depends on
+//! how `g` varies between the ends of the bracket.
 //!
-//! The sample stays valid while its half-edges stay half-edges of `V` with the same planes, in
-//! the same order. A clip changes a vertex only if it is `Out` (removed) or `On`: an `On`
-//! vertex keeps its run of half-edges towards `In` neighbours and gets two new ones in place
-//! of the rest. An `In` vertex keeps its half-edges even when the far end of one becomes a new
-//! vertex, since that edge stays on the same two planes. So after each cut, the fan of an
-//! `Out` vertex is dropped, and an `On` vertex's fan drops the half-edges towards `Out` or `On`
-//! neighbours (the chains around them grow by the new half-edges). A chain walked that is
-//! longer than twice the sample's spacing is sampled again on the way.
+//! The sample is kept as half-edges with the two planes each had when it was taken. A clip
+//! changes a vertex only if it is `Out` (removed) or `On`: an `On` vertex keeps its run of
+//! half-edges towards `In` neighbours, with their planes and order, and gets two new
+//! half-edges, each with the new plane `e` at one end, in place of the others; the freed
+//! half-edges are marked as owned by no vertex, and a reused one gets `e` at one end, as does
+//! an edge lying in plane `e` that is kept and relabelled. So a sampled half-edge that still
+//! belongs to `V` with its recorded planes is the same edge of `V`, in the same place among
+//! the others, and every entry the search reads is checked for that; a stale one is dropped
+//! and the search starts again (a fan left with fewer than three entries is taken again). New half-edges lengthen the chains; a chain walked that is
+//! longer than twice the sample's spacing is sampled again on the way, and a sample that has
+//! grown past twice its spacing in length (the vertex has grown about fourfold) is taken
+//! again, so that its spacing stays near `sqrt(D)`.
 
-use super::clipping::{work, Side};
+use super::clipping::work;
 use super::polytope::Polytope;
 use crate::predicates::{ReferenceLine, Row, Sign};
 
@@ -51,18 +56,26 @@ use crate::predicates::{ReferenceLine, Row, Sign};
 /// vertex's fan instead; a vertex of no higher degree gets no fan.
 pub(super) const SCAN_BEFORE_FAN: usize = 32;
 
-/// The most fans kept at once (a new one replaces the oldest): enough for the few vertices of
-/// high degree of one polytope, so that ascents ending at different ones do not keep
-/// rebuilding each other's fans.
+/// The most fans kept at once (a new one replaces the one made longest ago): enough for the
+/// few vertices of high degree of one polytope, so that ascents ending at different ones do
+/// not keep retaking each other's fans.
 const MAX_FANS: usize = 8;
+
+/// A sampled half-edge and its planes when it was sampled.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    half_edge: u32,
+    start: u32,
+    end: u32,
+}
 
 /// A sample of one vertex's half-edges, in counter-clockwise order.
 #[derive(Clone, Debug)]
 struct Fan {
     vertex: u32,
-    /// At least three half-edges of `vertex`.
-    sample: Vec<u32>,
-    /// The number of half-edges between samples when the fan was built (at least 2).
+    /// At least three entries.
+    sample: Vec<Entry>,
+    /// The number of half-edges between samples when the fan was taken (at least 2).
     spacing: usize,
 }
 
@@ -71,35 +84,13 @@ struct Fan {
 pub(super) struct Fans {
     fans: Vec<Fan>,
     /// The fan the next new one replaces once [`MAX_FANS`] are kept.
-    oldest: usize,
+    next_replaced: usize,
 }
 
 impl Polytope {
-    /// Update the fans after the clip of generation `generation` has classified its vertices
-    /// and before it changes any (see the module documentation).
-    pub(super) fn update_fans(&mut self, generation: u32) {
-        let (vertices, edges) = (&self.vertices, &self.edges);
-        let side = |v: u32| {
-            let stamp = vertices[v as usize].stamp;
-            if stamp >> 2 == generation {
-                Side::from_stamp(stamp)
-            } else {
-                Side::In
-            }
-        };
-        self.fans.fans.retain_mut(|fan| match side(fan.vertex) {
-            Side::In => true,
-            Side::Out => false,
-            Side::On => {
-                fan.sample
-                    .retain(|&h| side(edges[(h ^ 1) as usize].vertex) == Side::In);
-                fan.sample.len() >= 3
-            }
-        });
-    }
-
     /// A half-edge of vertex `v` along which `line`'s linear function increases strictly, or
-    /// `None` when there is none, by a search of `v`'s fan (built first if `v` has none).
+    /// `None` when there is none, by a search of `v`'s fan (taken first when `v` has none, or
+    /// when it is stale or has outgrown its spacing).
     pub(super) fn increasing_half_edge(
         &mut self,
         v: u32,
@@ -108,25 +99,64 @@ impl Polytope {
     ) -> Option<u32> {
         let index = match self.fans.fans.iter().position(|fan| fan.vertex == v) {
             Some(index) => index,
-            None => self.add_fan(v),
+            None => self.take_fan(v, None),
         };
         let fan = &self.fans.fans[index];
-        let sample = &fan.sample;
-        let m = sample.len();
-        let corner = |h: u32| &rows[self.start(h) as usize];
-        let g = |h: u32| {
-            work();
-            line.orient(corner(sample[0]), corner(h))
+        if fan.sample.len() > 2 * fan.spacing {
+            self.take_fan(v, Some(index));
+        }
+        loop {
+            match self.search_fan(index, rows, line) {
+                Ok(answer) => return answer,
+                Err(stale) => {
+                    let sample = &mut self.fans.fans[index].sample;
+                    (0..sample.len()).for_each(|_| work());
+                    sample.remove(stale);
+                    if sample.len() < 3 {
+                        self.take_fan(v, Some(index));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The search of the module documentation on fan `index`; `Err` with the position of the
+    /// first stale entry it reads.
+    fn search_fan(
+        &mut self,
+        index: usize,
+        rows: &[Row],
+        line: &ReferenceLine,
+    ) -> Result<Option<u32>, usize> {
+        let fan = &self.fans.fans[index];
+        let (v, sample, spacing) = (fan.vertex, &fan.sample, fan.spacing);
+        let current = |k: usize| {
+            let entry = &sample[k];
+            let h = entry.half_edge;
+            let fresh = self.edges[h as usize].vertex == v
+                && self.start(h) == entry.start
+                && self.end(h) == entry.end;
+            if fresh {
+                Ok(&rows[entry.start as usize])
+            } else {
+                Err(k)
+            }
         };
-        let piece = if g(sample[1]) == Sign::Positive {
+        let m = sample.len();
+        let base = current(0)?;
+        let g = |k: usize| -> Result<Sign, usize> {
+            work();
+            Ok(line.orient(base, current(k)?))
+        };
+        let piece = if g(1)? == Sign::Positive {
             0
-        } else if g(sample[m - 1]) == Sign::Negative {
+        } else if g(m - 1)? == Sign::Negative {
             m - 1
         } else {
             let (mut lo, mut hi) = (1, m - 1);
             while hi - lo > 1 {
                 let mid = lo + (hi - lo) / 2;
-                if g(sample[mid]) == Sign::Positive {
+                if g(mid)? == Sign::Positive {
                     hi = mid;
                 } else {
                     lo = mid;
@@ -134,15 +164,19 @@ impl Polytope {
             }
             lo
         };
-        // The chain of the piece, sampled again on the way.
-        let end = sample[(piece + 1) % m];
-        let spacing = fan.spacing;
+        // The chain of the piece, sampled again on the way when it is long.
+        current(piece)?;
+        current((piece + 1) % m)?;
+        let (first, last) = (&sample[piece], &sample[(piece + 1) % m]);
+        let end = last.half_edge;
         let mut resampled = Vec::new();
-        let mut h = sample[piece];
+        let mut h = first.half_edge;
         let mut walked = 0;
         let increasing = loop {
             work();
-            if line.orient(corner(h), &rows[self.end(h) as usize]) == Sign::Positive {
+            let (start, end_plane) = (self.start(h), self.end(h));
+            let (a, b) = (&rows[start as usize], &rows[end_plane as usize]);
+            if line.orient(a, b) == Sign::Positive {
                 break Some(h);
             }
             h = self.next(h);
@@ -152,18 +186,25 @@ impl Polytope {
             walked += 1;
             assert!(walked < self.edges.len(), "bug: a fan's chain does not end");
             if walked % spacing == 0 {
-                resampled.push(h);
+                resampled.push(Entry {
+                    half_edge: h,
+                    start: self.start(h),
+                    end: self.end(h),
+                });
             }
         };
         if walked >= 2 * spacing {
             let at = piece + 1;
-            self.fans.fans[index].sample.splice(at..at, resampled);
+            let sample = &mut self.fans.fans[index].sample;
+            (0..sample.len()).for_each(|_| work());
+            sample.splice(at..at, resampled);
         }
-        increasing
+        Ok(increasing)
     }
 
-    /// Record the fan of vertex `v` (walking its cycle once); returns its index.
-    fn add_fan(&mut self, v: u32) -> usize {
+    /// Take the fan of vertex `v` (walking its cycle once) into slot `index`, or into a new or
+    /// replaced slot; returns the slot.
+    fn take_fan(&mut self, v: u32, index: Option<usize>) -> usize {
         let first = self.first(v);
         let mut half_edges = vec![first];
         let mut h = self.next(first);
@@ -173,21 +214,37 @@ impl Polytope {
             h = self.next(h);
         }
         let spacing = half_edges.len().isqrt().max(2);
+        let sample = half_edges
+            .into_iter()
+            .step_by(spacing)
+            .map(|h| Entry {
+                half_edge: h,
+                start: self.start(h),
+                end: self.end(h),
+            })
+            .collect();
         let fan = Fan {
             vertex: v,
-            sample: half_edges.into_iter().step_by(spacing).collect(),
+            sample,
             spacing,
         };
         debug_assert!(fan.sample.len() >= 3);
         let fans = &mut self.fans;
-        if fans.fans.len() < MAX_FANS {
-            fans.fans.push(fan);
-            fans.fans.len() - 1
-        } else {
-            let index = fans.oldest;
-            fans.fans[index] = fan;
-            fans.oldest = (index + 1) % MAX_FANS;
-            index
+        match index {
+            Some(index) => {
+                fans.fans[index] = fan;
+                index
+            }
+            None if fans.fans.len() < MAX_FANS => {
+                fans.fans.push(fan);
+                fans.fans.len() - 1
+            }
+            None => {
+                let index = fans.next_replaced;
+                fans.next_replaced = (index + 1) % MAX_FANS;
+                fans.fans[index] = fan;
+                index
+            }
         }
     }
 }
@@ -199,32 +256,42 @@ impl Polytope {
         self.fans.fans.iter().map(|fan| fan.vertex).collect()
     }
 
-    /// Every fan whose sample is not a sub-sequence of its vertex's cycle, in order, as
-    /// messages.
+    /// Every fan whose current entries (those still naming a half-edge of the vertex with
+    /// the recorded planes) are not in the vertex's cyclic order, as messages.
     pub(super) fn check_fans(&self) -> Vec<String> {
         let mut problems = Vec::new();
         for fan in &self.fans.fans {
             let v = fan.vertex;
-            if !self.is_alive(v) || fan.sample.len() < 3 {
-                problems.push(format!("fan of {v}: dead vertex or short sample"));
+            if !self.is_alive(v) {
                 continue;
             }
-            let cycle: Vec<u32> = self.half_edges(v).collect();
-            let Some(offset) = cycle.iter().position(|&h| h == fan.sample[0]) else {
-                problems.push(format!(
-                    "fan of {v}: {} is not its half-edge",
-                    fan.sample[0]
-                ));
+            let current: Vec<u32> = fan
+                .sample
+                .iter()
+                .filter(|entry| {
+                    let h = entry.half_edge;
+                    self.edges[h as usize].vertex == v
+                        && self.start(h) == entry.start
+                        && self.end(h) == entry.end
+                })
+                .map(|entry| entry.half_edge)
+                .collect();
+            let Some(&head) = current.first() else {
                 continue;
             };
-            let mut rest = fan.sample.iter().peekable();
+            let cycle: Vec<u32> = self.half_edges(v).collect();
+            let Some(offset) = cycle.iter().position(|&h| h == head) else {
+                problems.push(format!("fan of {v}: {head} is not its half-edge"));
+                continue;
+            };
+            let mut rest = current.iter().peekable();
             for k in 0..cycle.len() {
                 if rest.peek() == Some(&&cycle[(offset + k) % cycle.len()]) {
                     rest.next();
                 }
             }
             if rest.next().is_some() {
-                problems.push(format!("fan of {v}: sample out of order or stale"));
+                problems.push(format!("fan of {v}: current entries out of order"));
             }
         }
         problems

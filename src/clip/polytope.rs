@@ -21,7 +21,8 @@
 //! - `planes[v]` of vertex record `vertices[v]` are three consecutive planes of its cycle (the
 //!   side tests read them; any three consecutive planes give the same sign);
 //! - free vertex slots have `first == FREE` and are listed in `free_vertices`; free half-edge
-//!   pairs are listed by their even index in `free_pairs` and are referenced by nothing.
+//!   pairs are listed by their even index in `free_pairs`, are referenced by nothing and name
+//!   the vertex [`FREE`] (after the clip that frees them).
 
 use super::fan::Fans;
 use crate::diagram::FacetComplex;
@@ -340,6 +341,9 @@ impl Polytope {
         }
         for h in 0..self.edges.len() {
             let free = self.free_pairs.contains(&((h as u32) & !1));
+            if free && self.edges[h].vertex != FREE {
+                problems.push(format!("half-edge {h}: free but names a vertex"));
+            }
             if used[h] == free {
                 problems.push(format!("half-edge {h}: used {} but free {free}", used[h]));
             }
