@@ -416,12 +416,13 @@ impl Polytope {
         }
     }
 
-    /// Stage 4: free the `Out` vertices, and mark the half-edge pairs stage 2 freed as owned
-    /// by no vertex (a fan's sample may still name them, see [`super::fan`]).
+    /// Stage 4: free the `Out` vertices (and their fans), and mark the half-edge pairs stage 2
+    /// freed as owned by no vertex (a fan's sample may still name them, see [`super::fan`]).
     fn release_cut(&mut self, scratch: &Scratch) {
         for &v in &scratch.cut {
             self.vertices[v as usize].first = FREE;
             self.free_vertices.push(v);
+            self.forget_fan(v);
         }
         for &h in &self.free_pairs[scratch.freed_from..] {
             self.edges[h as usize].vertex = FREE;

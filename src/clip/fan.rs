@@ -36,17 +36,20 @@
 //! how `g` varies between the ends of the bracket.
 //!
 //! The sample is kept as half-edges with the two planes each had when it was taken. A clip
-//! changes a vertex only if it is `Out` (removed) or `On`: an `On` vertex keeps its run of
-//! half-edges towards `In` neighbours, with their planes and order, and gets two new
-//! half-edges, each with the new plane `e` at one end, in place of the others; the freed
-//! half-edges are marked as owned by no vertex, and a reused one gets `e` at one end, as does
-//! an edge lying in plane `e` that is kept and relabelled. So a sampled half-edge that still
-//! belongs to `V` with its recorded planes is the same edge of `V`, in the same place among
-//! the others, and every entry the search reads is checked for that; a stale one is dropped
-//! and the search starts again (a fan left with fewer than three entries is taken again). New half-edges lengthen the chains; a chain walked that is
-//! longer than twice the sample's spacing is sampled again on the way, and a sample that has
-//! grown past twice its spacing in length (the vertex has grown about fourfold) is taken
-//! again, so that its spacing stays near `sqrt(D)`.
+//! changes a vertex only if it is `Out` or `On`. An `Out` vertex is removed, and its fan with
+//! it, so a fan always belongs to one vertex (a slot reused later starts without one). An
+//! `On` vertex keeps its run of half-edges towards `In` neighbours, with their planes and
+//! order, and gets two new half-edges, each with the new plane `e` at one end, in place of
+//! the others; the freed half-edges are marked as owned by no vertex, a reused one gets `e`
+//! at one end, and so does an edge lying in plane `e` that is kept and relabelled. A
+//! half-edge's owner changes only when it is handed to a new vertex. So a sampled half-edge
+//! that still belongs to `V` with its recorded planes is the same edge of `V`, in the same
+//! place among the others. Every entry the search reads is checked for that; a stale one is
+//! dropped and the search starts again (a fan left with fewer than three entries is taken
+//! again). New half-edges lengthen the chains: a chain walked that is longer than twice the
+//! sample's spacing is sampled again on the way, and a sample that has grown past twice its
+//! spacing in length (the vertex has about doubled) is taken again, so that its spacing stays
+//! near `sqrt(D)`.
 
 use super::clipping::work;
 use super::polytope::Polytope;
@@ -249,6 +252,13 @@ impl Polytope {
     }
 }
 
+impl Polytope {
+    /// Drop the fan of vertex `v`, if it has one (`v` is being removed).
+    pub(super) fn forget_fan(&mut self, v: u32) {
+        self.fans.fans.retain(|fan| fan.vertex != v);
+    }
+}
+
 #[cfg(test)]
 impl Polytope {
     /// The vertices that have a fan.
@@ -263,6 +273,7 @@ impl Polytope {
         for fan in &self.fans.fans {
             let v = fan.vertex;
             if !self.is_alive(v) {
+                problems.push(format!("fan of {v}: the vertex is gone"));
                 continue;
             }
             let current: Vec<u32> = fan

@@ -21,8 +21,9 @@
 //! - `planes[v]` of vertex record `vertices[v]` are three consecutive planes of its cycle (the
 //!   side tests read them; any three consecutive planes give the same sign);
 //! - free vertex slots have `first == FREE` and are listed in `free_vertices`; free half-edge
-//!   pairs are listed by their even index in `free_pairs`, are referenced by nothing and name
-//!   the vertex [`FREE`] (after the clip that frees them).
+//!   pairs are listed by their even index in `free_pairs`, are referenced by nothing (but
+//!   perhaps a fan's sample, which checks what it reads) and name the vertex [`FREE`] (after
+//!   the clip that frees them).
 
 use super::fan::Fans;
 use crate::diagram::FacetComplex;
