@@ -12,10 +12,10 @@
 //!    one, and scans each vertex's half-edges outward from its first one, which at a vertex of
 //!    the previous new face is next to that face: near the previous clip, where the next one
 //!    tends to lie, so a vertex of high degree is not scanned through. When the first
-//!    [`SCAN_BEFORE_FAN`] half-edges of a vertex do not increase `f`, a binary search over the
-//!    vertex's planes ([`super::fan`]) finds an increasing edge or proves there is none in
-//!    about `log D + 2 sqrt(D)` tests for degree `D`: an ascent that ends at a vertex of high
-//!    degree (the plane's cell is empty) does not scan all its half-edges.
+//!    [`SCAN_BEFORE_FAN`] half-edges of a vertex do not increase `f`, a bisection over a sample
+//!    of the vertex's half-edges ([`super::fan`]) finds an increasing edge or proves there is
+//!    none in about `log D + 2 sqrt(D)` tests for degree `D`: an ascent that ends at a vertex
+//!    of high degree (the plane's cell is empty) does not scan all its half-edges.
 //! 2. [`Polytope::classify_cut`]: a breadth-first search over the `Out` vertices (a connected
 //!    set), marking every neighbour's side with a generation stamp instead of clearing marks.
 //!    On the way it lists the half-edge pairs the clip frees (the free list is not read again
@@ -53,7 +53,7 @@ pub(super) enum Side {
 impl Side {
     /// The side recorded in a stamp of the current generation.
     #[inline]
-    pub(super) fn from_stamp(stamp: u32) -> Side {
+    fn from_stamp(stamp: u32) -> Side {
         match stamp & 3 {
             1 => Side::Out,
             2 => Side::On,
