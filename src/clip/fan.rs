@@ -135,11 +135,7 @@ impl Polytope {
         let (v, sample, spacing) = (fan.vertex, &fan.sample, fan.spacing);
         let current = |k: usize| {
             let entry = &sample[k];
-            let h = entry.half_edge;
-            let fresh = self.edges[h as usize].vertex == v
-                && self.start(h) == entry.start
-                && self.end(h) == entry.end;
-            if fresh {
+            if self.is_current(v, entry) {
                 Ok(&rows[entry.start as usize])
             } else {
                 Err(k)
@@ -203,6 +199,15 @@ impl Polytope {
             sample.splice(at..at, resampled);
         }
         Ok(increasing)
+    }
+
+    /// Whether `entry` still names a half-edge of vertex `v` with its recorded planes (then it
+    /// is the same edge of `v`, see the module documentation).
+    fn is_current(&self, v: u32, entry: &Entry) -> bool {
+        let h = entry.half_edge;
+        self.edges[h as usize].vertex == v
+            && self.start(h) == entry.start
+            && self.end(h) == entry.end
     }
 
     /// Take the fan of vertex `v` (walking its cycle once) into slot `index`, or into a new or
@@ -279,12 +284,7 @@ impl Polytope {
             let current: Vec<u32> = fan
                 .sample
                 .iter()
-                .filter(|entry| {
-                    let h = entry.half_edge;
-                    self.edges[h as usize].vertex == v
-                        && self.start(h) == entry.start
-                        && self.end(h) == entry.end
-                })
+                .filter(|entry| self.is_current(v, entry))
                 .map(|entry| entry.half_edge)
                 .collect();
             let Some(&head) = current.first() else {

@@ -86,8 +86,8 @@ impl<const N: usize> Expansion<N> {
 }
 
 /// `a + b = sum + error` exactly (Knuth).
-#[inline]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
+#[inline(always)]
+pub(super) fn two_sum(a: f64, b: f64) -> (f64, f64) {
     let sum = a + b;
     let b_virtual = sum - a;
     let a_virtual = sum - b_virtual;
@@ -102,8 +102,8 @@ fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
 }
 
 /// `a b = product + error` exactly (fused multiply-add).
-#[inline]
-fn two_product(a: f64, b: f64) -> (f64, f64) {
+#[inline(always)]
+pub(super) fn two_product(a: f64, b: f64) -> (f64, f64) {
     let product = a * b;
     (product, a.mul_add(b, -product))
 }

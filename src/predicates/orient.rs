@@ -13,7 +13,7 @@
 
 use super::bigint::Integer;
 use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
-use super::expansion::{orient4_expansion, orient4_expansion_plus};
+use super::expansion::{orient4_expansion, orient4_expansion_plus, two_product, two_sum};
 use super::{count_exact, decide, gamma, Counter, Row, Sign, U, UNDERFLOW_GUARD};
 use crate::vector::cross;
 
@@ -177,12 +177,8 @@ fn row_numerator(a: &Row, b: &Row) -> ([f64; 3], [f64; 3]) {
 #[inline(always)]
 fn row_numerator_parts(a: &Row, b: &Row) -> [(f64, f64, f64); 3] {
     std::array::from_fn(|j| {
-        let (p1, p2) = (b[j] * a[3], a[j] * b[3]);
-        let (e1, e2) = (b[j].mul_add(a[3], -p1), a[j].mul_add(b[3], -p2));
-        // Knuth's two-sum: s + r = p1 - p2 exactly.
-        let s = p1 - p2;
-        let virtual_p2 = s - p1;
-        let r = (p1 - (s - virtual_p2)) + (-p2 - virtual_p2);
+        let ((p1, e1), (p2, e2)) = (two_product(b[j], a[3]), two_product(a[j], b[3]));
+        let (s, r) = two_sum(p1, -p2);
         (s, (e1 - e2) + r, e1.abs() + e2.abs() + r.abs())
     })
 }
@@ -758,11 +754,8 @@ fn numerator_normal_terms_portable(a: &Row, b: &Row, c: &Row) -> Option<([f64; 3
         let ((ui, ui_low, ei), (uj, uj_low, ej)) = (u[i], u[j]);
         let ((vi, vi_low, fi), (vj, vj_low, fj)) = (v[i], v[j]);
         // The high parts' products split exactly, and their difference by two-sum.
-        let (p, q) = (ui * vj, uj * vi);
-        let (p_low, q_low) = (ui.mul_add(vj, -p), uj.mul_add(vi, -q));
-        let high = p - q;
-        let virtual_q = high - p;
-        let rest = (p - (high - virtual_q)) + (-q - virtual_q);
+        let ((p, p_low), (q, q_low)) = (two_product(ui, vj), two_product(uj, vi));
+        let (high, rest) = two_sum(p, -q);
         let terms = [
             rest,
             p_low,
