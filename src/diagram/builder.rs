@@ -15,6 +15,7 @@ use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use std::f64::consts::PI;
 use std::ops::Range;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Marks an unset entry of a per-point or per-facet table.
 const UNSET: u32 = u32::MAX;
@@ -22,6 +23,10 @@ const UNSET: u32 = u32::MAX;
 const SCAN_LIMIT: usize = 16;
 /// Cells per parallel task of the area computation.
 const AREAS_PER_TASK: usize = 4096;
+/// Local points per parallel task of [`walk_cells`], and generators per task of
+/// [`write_edges`]. The split is fixed, and each task writes what one pass over all cells
+/// would: the diagram does not depend on the thread count.
+const CELLS_PER_TASK: usize = 8192;
 
 /// The face structure of the convex hull of the distinct dual points, as an algorithm found it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -229,8 +234,15 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     } = facets;
     place_cells(diagram, &generators, offsets.len() - 1);
     let index = FacetIndex::new(&offsets, &corners);
-    let first_slot = count_corners(diagram, &generators, &index);
-    let spanning_corners = walk_cells(diagram, &generators, &index, &across, &first_slot);
+    let (first_slot, owned_per_task) = count_corners(diagram, &generators, &index);
+    let (spanning_corners, later_neighbors) = walk_cells(
+        diagram,
+        &generators,
+        &index,
+        &across,
+        &first_slot,
+        &owned_per_task,
+    );
     drop(first_slot);
     place_vertices(diagram, &generators, &spanning_corners);
     drop(spanning_corners);
@@ -238,7 +250,7 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     let edge_count = corners.len() / 2;
     drop(index);
     drop((corners, across, offsets));
-    write_edges(diagram, edge_count);
+    write_edges(diagram, &later_neighbors, edge_count);
 }
 
 /// Reserve the kept tables of known size and set every generator's storage position: cells
@@ -268,16 +280,23 @@ fn place_cells(diagram: &mut Diagram, generators: &[u32], facet_count: usize) {
 /// is empty): its slot in the facet of smallest [`facet_key`] around it. The key does not
 /// depend on where a facet is stored or at which corner its list starts, so neither do the
 /// walks, the vertex numbers and the cell lists: the diagram is the same whichever algorithm,
-/// insertion order or split of the construction produced the complex.
-fn count_corners(diagram: &mut Diagram, generators: &[u32], index: &FacetIndex) -> Vec<u32> {
+/// insertion order or split of the construction produced the complex. Also returns, for each
+/// task of [`walk_cells`], how many facets have their smallest corner among its points.
+fn count_corners(
+    diagram: &mut Diagram,
+    generators: &[u32],
+    index: &FacetIndex,
+) -> (Vec<u32>, Vec<u32>) {
     let local_count = generators.len();
     let corners = index.corners;
     let mut degree = vec![0u32; local_count];
     let mut first_slot = vec![UNSET; local_count];
     let mut start_key = vec![u64::MAX; local_count];
+    let mut owned_per_task = vec![0u32; local_count.div_ceil(CELLS_PER_TASK)];
     for f in 0..index.offsets.len() as u32 - 1 {
         let slots = index.range(f);
         let key = facet_key(&corners[slots.clone()]);
+        owned_per_task[(key >> 32) as usize / CELLS_PER_TASK] += 1;
         for slot in slots {
             let l = corners[slot] as usize;
             degree[l] += 1;
@@ -298,7 +317,7 @@ fn count_corners(diagram: &mut Diagram, generators: &[u32], index: &FacetIndex) 
     diagram.cell_offsets.resize(diagram.len() + 1, total);
     // The cells have one entry per corner slot, written in order by the walk.
     debug_assert_eq!(corners.len(), total as usize);
-    first_slot
+    (first_slot, owned_per_task)
 }
 
 /// A facet's identity, whatever corner its list starts at: its smallest corner and the corner
@@ -326,6 +345,8 @@ struct FacetIndex<'a> {
     all_triangles: bool,
     /// The facet of every corner slot (empty when every facet is a triangle).
     facet_of_slot: Vec<u32>,
+    /// The smallest corner of every facet (empty when every facet is a triangle).
+    smallest_of_facet: Vec<u32>,
     /// The slot of `(facet, corner)` for facets with more than [`SCAN_LIMIT`] corners:
     /// degenerate inputs (many caps on one circle) have facets with very many corners, which
     /// every cell around them enters once.
@@ -340,11 +361,21 @@ impl<'a> FacetIndex<'a> {
             corners,
             all_triangles: corners.len() == 3 * facet_count,
             facet_of_slot: Vec::new(),
+            smallest_of_facet: Vec::new(),
             slot_in_large: FxHashMap::default(),
         };
         if !index.all_triangles {
             index.facet_of_slot = (0..facet_count as u32)
                 .flat_map(|f| index.range(f).map(move |_| f))
+                .collect();
+            index.smallest_of_facet = (0..facet_count as u32)
+                .map(|f| {
+                    corners[index.range(f)]
+                        .iter()
+                        .copied()
+                        .min()
+                        .unwrap_or(UNSET)
+                })
                 .collect();
             for f in 0..facet_count as u32 {
                 if index.range(f).len() > SCAN_LIMIT {
@@ -376,6 +407,19 @@ impl<'a> FacetIndex<'a> {
         }
     }
 
+    /// The smallest corner of facet `f`.
+    #[inline]
+    fn smallest(&self, f: u32) -> u32 {
+        if self.all_triangles {
+            let s = 3 * f as usize;
+            self.corners[s]
+                .min(self.corners[s + 1])
+                .min(self.corners[s + 2])
+        } else {
+            self.smallest_of_facet[f as usize]
+        }
+    }
+
     /// The slot of corner `l` in facet `f` (which has it).
     #[inline]
     fn slot_of(&self, f: u32, l: u32) -> usize {
@@ -397,65 +441,161 @@ impl<'a> FacetIndex<'a> {
 }
 
 /// Walk every non-empty cell counter-clockwise around its point, facet to facet across the hull
-/// edges, writing its vertices and neighbours; a facet becomes a vertex, numbered in order,
-/// when the walk first meets it. Returns the [`spanning_corners`] of each vertex's facet, taken
-/// while the walk has the facet at hand (its position is computed afterwards, by
-/// [`place_vertices`], which then reads them in order).
+/// edges, writing its vertices and neighbours. Returns the [`spanning_corners`] of each
+/// vertex's facet, taken while the walk has the facet at hand (its position is computed
+/// afterwards, by [`place_vertices`], which then reads them in order), and for each generator
+/// the number of its neighbours of larger id (its edges in [`write_edges`]).
+///
+/// A facet becomes a vertex when the walk of its smallest corner meets it, and vertices are
+/// numbered in the order of those meetings, cell by cell in local order. That is the order in
+/// which one walk of every cell after the other first meets the facets: a facet's first cell
+/// in local order is its smallest corner, whose walk meets it once. So the cells are walked in
+/// tasks of [`CELLS_PER_TASK`] consecutive points, in parallel; each numbers its vertices on
+/// from the facets owned by the tasks before it ([`count_corners`] counted them) and writes
+/// its own ranges of the tables. The walks first record facets, which a second pass replaces
+/// by their vertex numbers, once every facet has one.
 fn walk_cells(
     diagram: &mut Diagram,
     generators: &[u32],
     index: &FacetIndex,
     across: &[u32],
     first_slot: &[u32],
-) -> Vec<[u32; 3]> {
+    owned_per_task: &[u32],
+) -> (Vec<[u32; 3]>, Vec<AtomicU32>) {
     let corners = index.corners;
-    diagram.cell_vertices = Vec::with_capacity(corners.len());
-    diagram.cell_neighbors = Vec::with_capacity(corners.len());
     let facet_count = index.offsets.len() - 1;
-    let mut vertex_of = vec![UNSET; facet_count];
-    let mut spanning = Vec::with_capacity(facet_count);
-    for (l, &start_slot) in first_slot.iter().enumerate() {
-        if start_slot == UNSET {
-            continue;
-        }
-        let (l, start_slot) = (l as u32, start_slot as usize);
-        let cell = diagram.cell_offsets[l as usize] as usize
-            ..diagram.cell_offsets[l as usize + 1] as usize;
-        let start_facet = index.facet_of(start_slot);
-        let (mut f, mut slot) = (start_facet, start_slot);
-        for _ in cell {
-            let facet = index.range(f);
-            if vertex_of[f as usize] == UNSET {
-                vertex_of[f as usize] = spanning.len() as u32;
-                spanning.push(spanning_corners(&corners[facet.clone()]));
-            }
-            // The corner before l in facet f: the hull edge (previous -> l) leads to the next
-            // facet counter-clockwise around l, across the Voronoi edge between the cells of l
-            // and of that corner.
-            let before = if slot == facet.start {
-                facet.end - 1
-            } else {
-                slot - 1
-            };
-            diagram.cell_vertices.push(vertex_of[f as usize]);
-            diagram
-                .cell_neighbors
-                .push(generators[corners[before] as usize]);
-            f = across[before];
-            slot = index.slot_of(f, l);
-            debug_assert_eq!(
-                corners[slot], l,
-                "bug: next facet does not contain the corner"
-            );
-        }
-        debug_assert_eq!(
-            (f, slot),
-            (start_facet, start_slot),
-            "bug: cell walk did not close"
-        );
+    let vertex_of: Vec<AtomicU32> = (0..facet_count).map(|_| AtomicU32::new(UNSET)).collect();
+    let mut spanning = vec![[0u32; 3]; facet_count];
+    let later: Vec<AtomicU32> = (0..diagram.len()).map(|_| AtomicU32::new(0)).collect();
+    diagram.cell_vertices = vec![0; corners.len()];
+    diagram.cell_neighbors = vec![0; corners.len()];
+    let offsets = &diagram.cell_offsets;
+    let mut tasks = Vec::with_capacity(owned_per_task.len());
+    let mut rest = (
+        &mut diagram.cell_vertices[..],
+        &mut diagram.cell_neighbors[..],
+        &mut spanning[..],
+    );
+    let mut first_vertex = 0u32;
+    for (t, &owned) in owned_per_task.iter().enumerate() {
+        let points = t * CELLS_PER_TASK..((t + 1) * CELLS_PER_TASK).min(first_slot.len());
+        let slots = (offsets[points.end] - offsets[points.start]) as usize;
+        let (vertices, more_vertices) = std::mem::take(&mut rest.0).split_at_mut(slots);
+        let (neighbors, more_neighbors) = std::mem::take(&mut rest.1).split_at_mut(slots);
+        let (spans, more_spans) = std::mem::take(&mut rest.2).split_at_mut(owned as usize);
+        rest = (more_vertices, more_neighbors, more_spans);
+        tasks.push(WalkTask {
+            points,
+            first_vertex,
+            vertices,
+            neighbors,
+            spanning: spans,
+        });
+        first_vertex += owned;
     }
+    debug_assert!(rest.0.is_empty() && rest.2.is_empty());
+    let walk = CellWalk {
+        generators,
+        index,
+        across,
+        first_slot,
+        offsets,
+        vertex_of: &vertex_of,
+        later: &later,
+    };
+    tasks.into_par_iter().for_each(|task| walk.run(task));
+    diagram
+        .cell_vertices
+        .par_chunks_mut(SLOTS_PER_TASK)
+        .for_each(|slots| {
+            for v in slots {
+                *v = vertex_of[*v as usize].load(Ordering::Relaxed);
+            }
+        });
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
-    spanning
+    (spanning, later)
+}
+
+/// Corner slots per parallel task of the pass of [`walk_cells`] that numbers the vertices.
+const SLOTS_PER_TASK: usize = 1 << 16;
+
+/// What every task of [`walk_cells`] reads.
+struct CellWalk<'a> {
+    generators: &'a [u32],
+    index: &'a FacetIndex<'a>,
+    across: &'a [u32],
+    first_slot: &'a [u32],
+    offsets: &'a [u32],
+    /// Each facet's vertex number, set by the task of its smallest corner.
+    vertex_of: &'a [AtomicU32],
+    /// Each generator's number of neighbours of larger id, set by the task of its cell.
+    later: &'a [AtomicU32],
+}
+
+/// One task of [`walk_cells`]: its points, the number of its first vertex, and its ranges of
+/// the cells' vertices (facets until the second pass) and neighbours and of the vertices'
+/// spanning corners.
+struct WalkTask<'a> {
+    points: Range<usize>,
+    first_vertex: u32,
+    vertices: &'a mut [u32],
+    neighbors: &'a mut [u32],
+    spanning: &'a mut [[u32; 3]],
+}
+
+impl CellWalk<'_> {
+    fn run(&self, task: WalkTask) {
+        let (index, corners) = (self.index, self.index.corners);
+        let start = self.offsets[task.points.start] as usize;
+        let mut owned = 0;
+        for l in task.points {
+            let start_slot = self.first_slot[l];
+            if start_slot == UNSET {
+                continue;
+            }
+            let (l, start_slot) = (l as u32, start_slot as usize);
+            let cell = self.offsets[l as usize] as usize - start
+                ..self.offsets[l as usize + 1] as usize - start;
+            let start_facet = index.facet_of(start_slot);
+            let (mut f, mut slot) = (start_facet, start_slot);
+            let generator = self.generators[l as usize];
+            let mut later = 0;
+            for k in cell {
+                let facet = index.range(f);
+                if index.smallest(f) == l {
+                    self.vertex_of[f as usize]
+                        .store(task.first_vertex + owned as u32, Ordering::Relaxed);
+                    task.spanning[owned] = spanning_corners(&corners[facet.clone()]);
+                    owned += 1;
+                }
+                // The corner before l in facet f: the hull edge (previous -> l) leads to the
+                // next facet counter-clockwise around l, across the Voronoi edge between the
+                // cells of l and of that corner.
+                let before = if slot == facet.start {
+                    facet.end - 1
+                } else {
+                    slot - 1
+                };
+                task.vertices[k] = f;
+                let neighbor = self.generators[corners[before] as usize];
+                task.neighbors[k] = neighbor;
+                later += u32::from(neighbor > generator);
+                f = self.across[before];
+                slot = index.slot_of(f, l);
+                debug_assert_eq!(
+                    corners[slot], l,
+                    "bug: next facet does not contain the corner"
+                );
+            }
+            debug_assert_eq!(
+                (f, slot),
+                (start_facet, start_slot),
+                "bug: cell walk did not close"
+            );
+            self.later[generator as usize].store(later, Ordering::Relaxed);
+        }
+        debug_assert_eq!(owned, task.spanning.len(), "bug: a facet owned twice");
+    }
 }
 
 /// Facets (and, for the dual points, local points) per parallel task of [`place_vertices`].
@@ -525,50 +665,97 @@ fn measure_cells(diagram: &mut Diagram, generators: &[u32]) {
 const EDGE_PREFETCH_AHEAD: usize = 16;
 
 /// The edge list, sorted by generators. Edge `[i, j]` (`i < j`) comes from cell `i`: the cells
-/// are read in generator order, each emitting its own edges sorted by `j`. The reads jump
-/// around but do not depend on each other, and a prefetch runs ahead of them (the range of the
-/// generator [`EDGE_PREFETCH_AHEAD`] places on, its entries half as far on, once the range is
-/// in cache).
-fn write_edges(diagram: &mut Diagram, edge_count: usize) {
-    const AHEAD: usize = EDGE_PREFETCH_AHEAD;
+/// are read in generator order, each emitting its own edges sorted by `j`, in tasks of
+/// [`CELLS_PER_TASK`] generators run in parallel, each writing its own range of the list
+/// (`later_neighbors` counts the edges of each generator). The reads jump around but do not
+/// depend on each other, and a prefetch runs ahead of them (the range of the generator
+/// [`EDGE_PREFETCH_AHEAD`] places on, its entries half as far on, once the range is in cache).
+fn write_edges(diagram: &mut Diagram, later_neighbors: &[AtomicU32], edge_count: usize) {
     let n = diagram.len();
-    diagram.edges.reserve(edge_count);
-    let position = |i: usize| diagram.cell_position[i] as usize;
-    let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
-    for i in 0..n {
-        if let Some(&p) = diagram.cell_position.get(i + AHEAD) {
-            prefetch(&diagram.cell_offsets[p as usize]);
+    let cells = CellsByGenerator { diagram };
+    let counts: Vec<usize> = later_neighbors
+        .chunks(CELLS_PER_TASK)
+        .map(|task| {
+            (task.iter())
+                .map(|count| count.load(Ordering::Relaxed) as usize)
+                .sum()
+        })
+        .collect();
+    let total = counts.iter().sum::<usize>();
+    debug_assert_eq!(total, edge_count);
+    let mut edges = Vec::with_capacity(total);
+    let mut tasks = Vec::with_capacity(counts.len());
+    let mut rest = &mut edges.spare_capacity_mut()[..total];
+    for (t, &count) in counts.iter().enumerate() {
+        let (part, more) = std::mem::take(&mut rest).split_at_mut(count);
+        tasks.push((t * CELLS_PER_TASK..((t + 1) * CELLS_PER_TASK).min(n), part));
+        rest = more;
+    }
+    tasks.into_par_iter().for_each(|(generators, part)| {
+        let mut edges_of_cell: Vec<(u32, u32, u32)> = Vec::new();
+        let mut written = 0;
+        for i in generators {
+            cells.prefetch_ahead(i);
+            let (vertices, neighbors) = cells.cell(i);
+            let m = vertices.len();
+            let i = i as u32;
+            // Every edge is written, and only those to later cells are kept (no branch to
+            // mispredict on the comparison, which is a coin toss).
+            edges_of_cell.resize(m, (0, 0, 0));
+            let mut later = 0;
+            for k in 0..m {
+                edges_of_cell[later] = (neighbors[k], vertices[k], vertices[(k + 1) % m]);
+                later += usize::from(neighbors[k] > i);
+            }
+            let later = &mut edges_of_cell[..later];
+            later.sort_unstable();
+            for (edge, &(j, a, b)) in part[written..].iter_mut().zip(later.iter()) {
+                edge.write(Edge {
+                    cells: [i, j],
+                    vertices: Some([a, b]),
+                });
+            }
+            written += later.len();
         }
-        if i + AHEAD / 2 < n {
-            let start = diagram.cell_offsets[position(i + AHEAD / 2)] as usize;
-            if let (Some(v), Some(g)) = (
-                diagram.cell_vertices.get(start),
-                diagram.cell_neighbors.get(start),
-            ) {
+        assert_eq!(written, part.len(), "bug: edge count of a task");
+    });
+    // SAFETY: the parts cover the first `total` entries, and each task wrote all of its part
+    // (asserted above; a failed assertion panics before this point).
+    unsafe { edges.set_len(total) };
+    diagram.edges = edges;
+}
+
+/// The cells of a diagram whose walk is done, read by generator (out of storage order).
+struct CellsByGenerator<'a> {
+    diagram: &'a Diagram,
+}
+
+impl CellsByGenerator<'_> {
+    /// The vertices and neighbours of cell `i`.
+    #[inline]
+    fn cell(&self, i: usize) -> (&[u32], &[u32]) {
+        let d = self.diagram;
+        let p = d.cell_position[i] as usize;
+        let slots = d.cell_offsets[p] as usize..d.cell_offsets[p + 1] as usize;
+        (&d.cell_vertices[slots.clone()], &d.cell_neighbors[slots])
+    }
+
+    /// Prefetch the range of cell `i + EDGE_PREFETCH_AHEAD` and the entries of cell
+    /// `i + EDGE_PREFETCH_AHEAD / 2`.
+    #[inline]
+    fn prefetch_ahead(&self, i: usize) {
+        const AHEAD: usize = EDGE_PREFETCH_AHEAD;
+        let d = self.diagram;
+        if let Some(&p) = d.cell_position.get(i + AHEAD) {
+            prefetch(&d.cell_offsets[p as usize]);
+        }
+        if let Some(&p) = d.cell_position.get(i + AHEAD / 2) {
+            let start = d.cell_offsets[p as usize] as usize;
+            if let (Some(v), Some(g)) = (d.cell_vertices.get(start), d.cell_neighbors.get(start)) {
                 prefetch(v);
                 prefetch(g);
             }
         }
-        let p = position(i);
-        let cell = diagram.cell_offsets[p] as usize..diagram.cell_offsets[p + 1] as usize;
-        let vertices = &diagram.cell_vertices[cell.clone()];
-        let neighbors = &diagram.cell_neighbors[cell];
-        let m = vertices.len();
-        let i = i as u32;
-        // Every edge is written, and only those to later cells are kept (no branch to
-        // mispredict on the comparison, which is a coin toss).
-        edges_of_cell.resize(m, (0, 0, 0));
-        let mut later = 0;
-        for k in 0..m {
-            edges_of_cell[later] = (neighbors[k], vertices[k], vertices[(k + 1) % m]);
-            later += usize::from(neighbors[k] > i);
-        }
-        let later = &mut edges_of_cell[..later];
-        later.sort_unstable();
-        diagram.edges.extend(later.iter().map(|&(j, a, b)| Edge {
-            cells: [i, j],
-            vertices: Some([a, b]),
-        }));
     }
 }
 
@@ -638,4 +825,55 @@ fn turn_size(before: [f64; 3], after: [f64; 3]) -> f64 {
         }
     }
     sine_squared.sqrt().atan2(dot(before, after))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CELLS_PER_TASK;
+    use crate::tests::common::{peer_caps, rng, Peer};
+    use crate::{diagram, Cap, Method, RadiusUnit};
+    use rand::Rng;
+
+    /// Caps on the equator (centres with `z = 0` exactly, so their dual points are coplanar)
+    /// and one at the north pole: the hull's bottom facet has a corner per equator cap.
+    fn equator_and_pole(n: usize) -> Vec<Cap> {
+        let mut rng = rng(11);
+        let mut caps: Vec<Cap> = (0..n)
+            .map(|_| {
+                let lon: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+                Cap::from_vector([lon.cos(), lon.sin(), 0.0], 0.05, RadiusUnit::Radians).unwrap()
+            })
+            .collect();
+        caps.push(Cap::from_vector([0.0, 0.0, 1.0], 0.05, RadiusUnit::Radians).unwrap());
+        caps
+    }
+
+    /// Read in storage order, the cells meet the vertex numbers in order, each new one the next
+    /// (`0, 1, 2, ...`, none skipped): the numbers of one walk of every cell after the other,
+    /// however the walk was split into tasks. The inputs span several tasks, with empty cells
+    /// (`big`) and a facet of thousands of corners (the equator).
+    #[test]
+    fn vertices_are_numbered_as_one_walk_of_the_cells_after_the_other_meets_them() {
+        let n = 5 * CELLS_PER_TASK / 2;
+        let inputs = [
+            ("scaled", peer_caps(Peer::Scaled, 3, n)),
+            ("big", peer_caps(Peer::Big, 4, n)),
+            ("equator", equator_and_pole(n)),
+        ];
+        for (name, caps) in inputs {
+            let d = diagram(&caps, Method::Clip).unwrap();
+            assert!(
+                d.cell_offsets.len() > 2 * CELLS_PER_TASK,
+                "{name}: several tasks"
+            );
+            let mut next = 0;
+            for cell in d.cell_offsets.windows(2) {
+                for &v in &d.cell_vertices[cell[0] as usize..cell[1] as usize] {
+                    assert!(v <= next, "{name}: vertex {v} met before vertex {next}");
+                    next += u32::from(v == next);
+                }
+            }
+            assert_eq!(next as usize, d.vertices.len(), "{name}: every vertex met");
+        }
+    }
 }
