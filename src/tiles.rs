@@ -44,6 +44,8 @@ const MIN_COSINE: f64 = 0.5;
 /// Slack of the certificate test, larger than the sum of its rounding errors for
 /// `cos r >= MIN_COSINE` (`papers/tiles.md`).
 const CERTIFICATE_MARGIN: f64 = 1e-6;
+/// Facets per parallel task of the certificates.
+const FACETS_PER_TASK: usize = 4096;
 /// Marks a kept facet's edge whose neighbour another tile keeps.
 const BORDER: u32 = u32::MAX;
 
@@ -207,11 +209,10 @@ fn keep(
     let facets = complex.facet_count();
     let range = |f: usize| complex.offsets[f] as usize..complex.offsets[f + 1] as usize;
     let corner = |slot: usize| complex.corners[slot] as usize;
-    // Which facets the tile keeps (their index among the kept ones), and where each starts.
-    let mut index = vec![BORDER; facets];
-    let mut rotation = vec![0u32; facets];
-    let mut count = 0u32;
-    for f in 0..facets {
+    // Where each facet the tile keeps starts (its smallest corner), or `BORDER` for a facet
+    // outside the slab, in parallel (a thread whose tile is done helps with the other's);
+    // then the index of each kept facet among the kept ones.
+    let certified = crate::parallel::map_indices(facets, FACETS_PER_TASK, |f| {
         let slots = range(f);
         let m = slots.len();
         let first = (0..m)
@@ -220,17 +221,22 @@ fn keep(
         let row = |k: usize| &rows[corner(slots.start + (first + k) % m)];
         let n = certificate_normal(row(0), row(m / 3), row(2 * m / 3))?;
         if !tile.owns(n[2]) {
-            continue;
+            return Some(BORDER);
         }
         // A plane x beyond or on the facet's has n . c_x >= s t_x, with t_x in [t_min, 1].
         let offset = dot(n, dual_point(row(0)));
         let bound = if offset > 0.0 { offset * t_min } else { offset };
-        if !tile.covers(n, bound) {
-            return None;
+        tile.covers(n, bound).then_some(first as u32)
+    });
+    let mut index: Vec<u32> = certified.into_iter().collect::<Option<_>>()?;
+    let mut rotation = vec![0u32; facets];
+    let mut count = 0u32;
+    for (f, slot) in index.iter_mut().enumerate() {
+        if *slot != BORDER {
+            rotation[f] = *slot;
+            *slot = count;
+            count += 1;
         }
-        index[f] = count;
-        rotation[f] = first as u32;
-        count += 1;
     }
     let mut kept = Kept {
         offsets: Vec::with_capacity(count as usize + 1),
