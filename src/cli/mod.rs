@@ -376,12 +376,17 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             if let Format::Svg | Format::Png = format {
                 let settings = picture.picture()?;
                 let table = input.read()?;
-                let (diagram, _, _) = construct(&table.caps, method.into());
+                let (diagram, _, _) = construct_consuming(table.caps, method.into());
                 picture::write(&diagram, &settings, format == Format::Png, output.as_ref())?;
                 return Ok(ExitCode::SUCCESS);
             }
-            let table = input.read()?;
-            let (diagram, fallbacks, seconds) = construct(&table.caps, method.into());
+            let mut table = input.read()?;
+            // Only GeoJSON output reads the caps again.
+            let (diagram, fallbacks, seconds) = if format == Format::Geojson {
+                construct(&table.caps, method.into())
+            } else {
+                construct_consuming(std::mem::take(&mut table.caps), method.into())
+            };
             let radius = input.sphere_radius()?;
             write_output(output.as_ref(), |out| {
                 emit(&diagram, &table, radius, format, fallbacks, seconds, out)
@@ -473,12 +478,27 @@ fn emit<W: Write>(
 /// fallbacks it caused and its time in seconds, from the caps to the finished diagram. From
 /// [`progress::CAPS`] caps on, a bar shows the stage on a terminal.
 pub(crate) fn construct(caps: &[Cap], method: Method) -> (Diagram, ExactCounts, f64) {
+    construct_planes(caps.len(), || Planes::new(caps), method)
+}
+
+/// [`construct`] of caps that are not needed afterwards: they are dropped once their planes
+/// are made, so that the construction reuses their memory instead of adding to it.
+pub(crate) fn construct_consuming(caps: Vec<Cap>, method: Method) -> (Diagram, ExactCounts, f64) {
+    construct_planes(caps.len(), move || Planes::new(&caps), method)
+}
+
+/// [`construct`] of the `count` caps whose planes `prepare` makes.
+fn construct_planes(
+    count: usize,
+    prepare: impl FnOnce() -> Planes,
+    method: Method,
+) -> (Diagram, ExactCounts, f64) {
     reuse_freed_memory();
-    let bar = progress::Progress::new("diagram", 3, "stages", caps.len() >= progress::CAPS);
+    let bar = progress::Progress::new("diagram", 3, "stages", count >= progress::CAPS);
     let before = exact_counts();
     let start = Instant::now();
     bar.stage("preparing the caps");
-    let planes = Planes::new(caps);
+    let planes = prepare();
     bar.advance(1);
     bar.stage(match method {
         Method::Clip => "clipping I(G) (Algorithm 1)",

@@ -62,9 +62,12 @@ pub fn dual_complex_of(planes: &Planes, distinct: &[u32]) -> DualComplex {
             &order.insertion_generators(),
             triangle.map(generator),
         ),
-        Simplex::Tetrahedron(tetrahedron) => DualComplex::Polytope(
-            clip_all(&rows, &order.insertion, tetrahedron).to_facet_complex(order.generators),
-        ),
+        Simplex::Tetrahedron(tetrahedron) => {
+            let polytope = clip_all(&rows, &order.insertion, tetrahedron);
+            // The complex is read from the polytope alone: the rows go before it is allocated.
+            drop(rows);
+            DualComplex::Polytope(polytope.to_facet_complex(order.generators))
+        }
     }
 }
 

@@ -477,20 +477,25 @@ impl Triangulation {
                 }
             }
         }
+        // The side tests are done: the rows and the insertion scratch go before the complex
+        // is allocated.
+        let point_count = self.rows.len();
+        self.rows = Vec::new();
+        self.starting_at = Vec::new();
         let mut complex = FacetComplex::new(generators);
         if parent.is_empty() {
             // No coplanar neighbours: every live triangle is a facet. Facets are numbered by
             // their smallest corner (a counting sort), so that the builder, walking the cells
             // in local order, meets them nearly in order too.
             let smallest = |t: &Triangle| t.corners.into_iter().min().unwrap_or(DEAD) as usize;
-            let mut start = vec![0u32; self.rows.len() + 1];
+            let mut start = vec![0u32; point_count + 1];
             for triangle in self.triangles.iter().filter(|t| t.corners[0] != DEAD) {
                 start[smallest(triangle) + 1] += 1;
             }
             for l in 1..start.len() {
                 start[l] += start[l - 1];
             }
-            let facets = start[self.rows.len()] as usize;
+            let facets = start[point_count] as usize;
             let mut facet_of = vec![UNSET; slots];
             for (t, triangle) in self.triangles.iter().enumerate() {
                 if triangle.corners[0] != DEAD {
