@@ -29,7 +29,9 @@
 //! Criterion's own filter selects further: `cargo bench --bench construct -- construct/hull/equal`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, SamplingMode, Throughput};
-use spherical_laguerre::internal::{self, build, exact_fallbacks, reuse_freed_memory};
+use spherical_laguerre::internal::{
+    self, build, exact_fallbacks, one_heap_for_all_threads, reuse_freed_memory,
+};
 use spherical_laguerre::{Cap, Method, RadiusUnit};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
@@ -188,7 +190,9 @@ fn configure(
 }
 
 fn construct(c: &mut Criterion) {
-    // The allocator setting `slvd` uses: each stage reuses the memory the previous one freed.
+    // The allocator settings `slvd` uses: each stage reuses the memory the previous one freed,
+    // whichever thread freed it.
+    one_heap_for_all_threads();
     reuse_freed_memory();
     let cases = selected("SLVD_BENCH_CASES", &CASES);
     let method_names: Vec<&str> = METHODS.iter().map(|m| m.name()).collect();

@@ -199,7 +199,7 @@ pub mod internal {
     }
 
     #[cfg(feature = "cli")]
-    pub use crate::cli::reuse_freed_memory;
+    pub use crate::cli::{one_heap_for_all_threads, reuse_freed_memory};
 
     /// The binary formats' reading and writing, for the `binary_io` bench.
     #[cfg(feature = "cli")]

@@ -1,6 +1,6 @@
-//! Allocator settings for programs that build large diagrams (speed only). It is process-wide,
-//! so it belongs to the program and not to the library: `slvd` calls it, and so do the
-//! construction benches.
+//! Allocator settings for programs that build large diagrams (speed and memory only). They are
+//! process-wide, so they belong to the program and not to the library: `slvd` sets them, and
+//! so do the construction benches.
 
 /// Serve large allocations from the heap, where the next allocation reuses a freed block,
 /// instead of mapping fresh memory for each one (glibc's default for blocks above 128 KiB to
@@ -15,5 +15,20 @@ pub fn reuse_freed_memory() {
     unsafe {
         libc::mallopt(libc::M_MMAP_MAX, 0);
         libc::mallopt(libc::M_TRIM_THRESHOLD, i32::MAX);
+    }
+}
+
+/// Serve every thread from one heap (glibc's main arena) rather than one arena per thread.
+/// With an arena per thread, a block that a worker thread frees can only be reused by an
+/// allocation on that thread, so the stages of a parallel construction (tiles on two threads,
+/// then the builder's tables) stack up in the resident size. The large allocations are few,
+/// so the shared lock costs nothing measurable. Takes effect for threads that have not yet
+/// allocated: call it before any work runs in parallel. Does nothing except with glibc on
+/// Linux.
+pub fn one_heap_for_all_threads() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator parameters, which it accepts at any time.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
     }
 }

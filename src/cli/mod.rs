@@ -11,7 +11,7 @@ mod progress;
 mod queries;
 mod verify;
 
-pub use memory::reuse_freed_memory;
+pub use memory::{one_heap_for_all_threads, reuse_freed_memory};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use spherical_laguerre::cap::{Cap, EARTH_RADIUS_KM};
@@ -336,6 +336,7 @@ impl std::fmt::Display for Failure {
 }
 
 pub fn main() -> ExitCode {
+    one_heap_for_all_threads();
     let cli = Cli::parse();
     QUIET.store(cli.quiet, Ordering::Relaxed);
     if let Err(failure) = set_threads(cli.threads) {
