@@ -243,13 +243,13 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         &first_slot,
         &owned_per_task,
     );
-    drop(first_slot);
+    // The walk has read all it needs of the complex.
+    let edge_count = corners.len() / 2;
+    drop((first_slot, index));
+    drop((corners, across, offsets));
     place_vertices(diagram, &generators, &spanning_corners);
     drop(spanning_corners);
     measure_cells(diagram, &generators);
-    let edge_count = corners.len() / 2;
-    drop(index);
-    drop((corners, across, offsets));
     write_edges(diagram, &later_neighbors, edge_count);
 }
 
