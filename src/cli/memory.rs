@@ -22,13 +22,20 @@ pub fn reuse_freed_memory() {
 /// With an arena per thread, a block that a worker thread frees can only be reused by an
 /// allocation on that thread, so the stages of a parallel construction (tiles on two threads,
 /// then the builder's tables) stack up in the resident size. The large allocations are few,
-/// so the shared lock costs nothing measurable. Takes effect for threads that have not yet
-/// allocated: call it before any work runs in parallel. Does nothing except with glibc on
-/// Linux.
+/// so sharing the lock did not slow the construction measurably (two cores; see the README).
+/// Takes effect for threads that have not yet allocated: call it before any work runs in
+/// parallel. A user's own arena limit (`MALLOC_ARENA_MAX`, or `arena_max` in
+/// `GLIBC_TUNABLES`) is left alone. Does nothing except with glibc on Linux.
 pub fn one_heap_for_all_threads() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: mallopt only sets allocator parameters, which it accepts at any time.
-    unsafe {
-        libc::mallopt(libc::M_ARENA_MAX, 1);
+    {
+        let user_limit = std::env::var_os("MALLOC_ARENA_MAX").is_some()
+            || std::env::var("GLIBC_TUNABLES").is_ok_and(|t| t.contains("arena_max"));
+        if !user_limit {
+            // SAFETY: mallopt only sets allocator parameters, which it accepts at any time.
+            unsafe {
+                libc::mallopt(libc::M_ARENA_MAX, 1);
+            }
+        }
     }
 }

@@ -235,7 +235,7 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     place_cells(diagram, &generators, offsets.len() - 1);
     let index = FacetIndex::new(&offsets, &corners);
     let (first_slot, owned_per_task) = count_corners(diagram, &generators, &index);
-    let (spanning_corners, later_neighbors) = walk_cells(
+    let (spanning_corners, edges_per_task) = walk_cells(
         diagram,
         &generators,
         &index,
@@ -250,7 +250,7 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
     place_vertices(diagram, &generators, &spanning_corners);
     drop(spanning_corners);
     measure_cells(diagram, &generators);
-    write_edges(diagram, &later_neighbors, edge_count);
+    write_edges(diagram, &edges_per_task, edge_count);
 }
 
 /// Reserve the kept tables of known size and set every generator's storage position: cells
@@ -443,8 +443,8 @@ impl<'a> FacetIndex<'a> {
 /// Walk every non-empty cell counter-clockwise around its point, facet to facet across the hull
 /// edges, writing its vertices and neighbours. Returns the [`spanning_corners`] of each
 /// vertex's facet, taken while the walk has the facet at hand (its position is computed
-/// afterwards, by [`place_vertices`], which then reads them in order), and for each generator
-/// the number of its neighbours of larger id (its edges in [`write_edges`]).
+/// afterwards, by [`place_vertices`], which then reads them in order), and how many edges
+/// each task of [`write_edges`] writes (a cell's neighbours of larger generator).
 ///
 /// A facet becomes a vertex when the walk of its smallest corner meets it, and vertices are
 /// numbered in the order of those meetings, cell by cell in local order. That is the order in
@@ -461,14 +461,15 @@ fn walk_cells(
     across: &[u32],
     first_slot: &[u32],
     owned_per_task: &[u32],
-) -> (Vec<[u32; 3]>, Vec<AtomicU32>) {
+) -> (Vec<[u32; 3]>, Vec<usize>) {
     let corners = index.corners;
     let facet_count = index.offsets.len() - 1;
+    // The kept tables first, then the temporaries (see `place_cells`).
+    diagram.cell_vertices = vec![0; corners.len()];
+    diagram.cell_neighbors = vec![0; corners.len()];
     let vertex_of: Vec<AtomicU32> = (0..facet_count).map(|_| AtomicU32::new(UNSET)).collect();
     let mut spanning = vec![[0u32; 3]; facet_count];
     let later: Vec<AtomicU32> = (0..diagram.len()).map(|_| AtomicU32::new(0)).collect();
-    diagram.cell_vertices = vec![0; corners.len()];
-    diagram.cell_neighbors = vec![0; corners.len()];
     let offsets = &diagram.cell_offsets;
     let mut tasks = Vec::with_capacity(owned_per_task.len());
     let mut rest = (
@@ -513,7 +514,14 @@ fn walk_cells(
             }
         });
     diagram.neighbor_offsets.clone_from(&diagram.cell_offsets);
-    (spanning, later)
+    let edges_per_task = (later.chunks(CELLS_PER_TASK))
+        .map(|task| {
+            (task.iter())
+                .map(|count| count.load(Ordering::Relaxed) as usize)
+                .sum()
+        })
+        .collect();
+    (spanning, edges_per_task)
 }
 
 /// Corner slots per parallel task of the pass of [`walk_cells`] that numbers the vertices.
@@ -667,26 +675,18 @@ const EDGE_PREFETCH_AHEAD: usize = 16;
 /// The edge list, sorted by generators. Edge `[i, j]` (`i < j`) comes from cell `i`: the cells
 /// are read in generator order, each emitting its own edges sorted by `j`, in tasks of
 /// [`CELLS_PER_TASK`] generators run in parallel, each writing its own range of the list
-/// (`later_neighbors` counts the edges of each generator). The reads jump around but do not
+/// (`edges_per_task` counts the edges of each task). The reads jump around but do not
 /// depend on each other, and a prefetch runs ahead of them (the range of the generator
 /// [`EDGE_PREFETCH_AHEAD`] places on, its entries half as far on, once the range is in cache).
-fn write_edges(diagram: &mut Diagram, later_neighbors: &[AtomicU32], edge_count: usize) {
+fn write_edges(diagram: &mut Diagram, edges_per_task: &[usize], edge_count: usize) {
     let n = diagram.len();
     let cells = CellsByGenerator { diagram };
-    let counts: Vec<usize> = later_neighbors
-        .chunks(CELLS_PER_TASK)
-        .map(|task| {
-            (task.iter())
-                .map(|count| count.load(Ordering::Relaxed) as usize)
-                .sum()
-        })
-        .collect();
-    let total = counts.iter().sum::<usize>();
+    let total = edges_per_task.iter().sum::<usize>();
     debug_assert_eq!(total, edge_count);
     let mut edges = Vec::with_capacity(total);
-    let mut tasks = Vec::with_capacity(counts.len());
+    let mut tasks = Vec::with_capacity(edges_per_task.len());
     let mut rest = &mut edges.spare_capacity_mut()[..total];
-    for (t, &count) in counts.iter().enumerate() {
+    for (t, &count) in edges_per_task.iter().enumerate() {
         let (part, more) = std::mem::take(&mut rest).split_at_mut(count);
         tasks.push((t * CELLS_PER_TASK..((t + 1) * CELLS_PER_TASK).min(n), part));
         rest = more;
@@ -851,19 +851,26 @@ mod tests {
     /// Read in storage order, the cells meet the vertex numbers in order, each new one the next
     /// (`0, 1, 2, ...`, none skipped): the numbers of one walk of every cell after the other,
     /// however the walk was split into tasks. The inputs span several tasks, with empty cells
-    /// (`big`) and a facet of thousands of corners (the equator).
+    /// (a smaller cap at every centre) and a facet of thousands of corners (the equator).
     #[test]
     fn vertices_are_numbered_as_one_walk_of_the_cells_after_the_other_meets_them() {
         let n = 5 * CELLS_PER_TASK / 2;
+        let equal = peer_caps(Peer::Equal, 4, n);
+        let beside_empty: Vec<Cap> = (equal.iter())
+            .flat_map(|cap| {
+                let inner = Cap::from_vector(cap.centre(), 0.025, RadiusUnit::Radians).unwrap();
+                [*cap, inner]
+            })
+            .collect();
         let inputs = [
             ("scaled", peer_caps(Peer::Scaled, 3, n)),
-            ("big", peer_caps(Peer::Big, 4, n)),
+            ("every other cap empty", beside_empty),
             ("equator", equator_and_pole(n)),
         ];
         for (name, caps) in inputs {
             let d = diagram(&caps, Method::Clip).unwrap();
             assert!(
-                d.cell_offsets.len() > 2 * CELLS_PER_TASK,
+                d.cells().count() > 2 * CELLS_PER_TASK,
                 "{name}: several tasks"
             );
             let mut next = 0;
