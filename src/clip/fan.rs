@@ -163,9 +163,8 @@ impl Polytope {
             }
             lo
         };
-        // The chain of the piece, sampled again on the way when it is long.
-        current(piece)?;
-        current((piece + 1) % m)?;
+        // The chain of the piece, sampled again on the way when it is long. Both its ends were
+        // read, and found current, by `g` (or are entry 0).
         let (first, last) = (&sample[piece], &sample[(piece + 1) % m]);
         let end = last.half_edge;
         let mut resampled = Vec::new();

@@ -243,14 +243,15 @@ fn build_polytope(diagram: &mut Diagram, facets: FacetComplex) {
         &first_slot,
         &owned_per_task,
     );
+    // Each edge is two opposite hull half-edges, and the walk gave each its task.
+    debug_assert_eq!(edges_per_task.iter().sum::<usize>(), corners.len() / 2);
     // The walk has read all it needs of the complex.
-    let edge_count = corners.len() / 2;
     drop((first_slot, index));
     drop((corners, across, offsets));
     place_vertices(diagram, &generators, &spanning_corners);
     drop(spanning_corners);
     measure_cells(diagram, &generators);
-    write_edges(diagram, &edges_per_task, edge_count);
+    write_edges(diagram, &edges_per_task);
 }
 
 /// Reserve the kept tables of known size and set every generator's storage position: cells
@@ -678,11 +679,10 @@ const EDGE_PREFETCH_AHEAD: usize = 16;
 /// (`edges_per_task` counts the edges of each task). The reads jump around but do not
 /// depend on each other, and a prefetch runs ahead of them (the range of the generator
 /// [`EDGE_PREFETCH_AHEAD`] places on, its entries half as far on, once the range is in cache).
-fn write_edges(diagram: &mut Diagram, edges_per_task: &[usize], edge_count: usize) {
+fn write_edges(diagram: &mut Diagram, edges_per_task: &[usize]) {
     let n = diagram.len();
     let cells = CellsByGenerator { diagram };
     let total = edges_per_task.iter().sum::<usize>();
-    debug_assert_eq!(total, edge_count);
     let mut edges = Vec::with_capacity(total);
     let mut tasks = Vec::with_capacity(edges_per_task.len());
     let mut rest = &mut edges.spare_capacity_mut()[..total];
