@@ -16,6 +16,7 @@ use super::exact::{det4, dyadic_rows, integer_columns, Dyadic};
 use super::expansion::{orient4_expansion, orient4_expansion_plus, two_product, two_sum};
 use super::{count_exact, decide, gamma, Counter, Row, Sign, U, UNDERFLOW_GUARD};
 use crate::vector::cross;
+use std::cell::OnceCell;
 
 // Error bound of `orient4_filter`. Each of the 24 monomials `a_i b_j c_k d_l` is rounded by one
 // product and one difference inside each 2x2 minor (2 + 2), the product of the two minors (1),
@@ -480,20 +481,28 @@ impl InteriorReference {
         if a[3] == 0.0 {
             return None;
         }
-        // The numerator of `scaled = lead + second + rest`, a positive multiple of v_h: the
-        // numerator is linear in the row, `rest` moves it by at most
-        // `|t_a| tail_j + |c_aj| tail_t`, and adding the two parts rounds once more.
+        let (det, bound) =
+            translated_terms([row_numerator(a, b), self.numerator(a), row_numerator(a, d)]);
+        Some((det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD))
+    }
+
+    /// The numerator `N_v = t_p v_c - v_t c_p` of the row `scaled` against the pivot row `p`
+    /// (see [`row_numerator`]), with a bound on the error of every coordinate. `scaled = lead
+    /// + second + rest` is a positive multiple of `v_h`, and the numerator is linear in the
+    /// row: it is the sum of the numerators of `lead` and of `second` (adding them rounds once
+    /// more), and `rest` moves it by at most `|t_p| tail_j + |c_pj| tail_t`.
+    #[inline(always)]
+    fn numerator(&self, p: &Row) -> ([f64; 3], [f64; 3]) {
         let ((lead, lead_error), (second, second_error)) =
-            (row_numerator(a, &self.lead), row_numerator(a, &self.second));
+            (row_numerator(p, &self.lead), row_numerator(p, &self.second));
         let mut v = [0.0; 3];
         let mut ev = [0.0; 3];
         for j in 0..3 {
             v[j] = lead[j] + second[j];
-            let rest = a[3].abs() * self.tail[j] + a[j].abs() * self.tail[3];
+            let rest = p[3].abs() * self.tail[j] + p[j].abs() * self.tail[3];
             ev[j] = (lead_error[j] + second_error[j] + U * v[j].abs() + rest) * (1.0 + 4.0 * U);
         }
-        let (det, bound) = translated_terms([row_numerator(a, b), (v, ev), row_numerator(a, d)]);
-        Some((det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD))
+        (v, ev)
     }
 
     /// The exact stage of [`InteriorReference::orient`]: floating-point expansions decide it
@@ -557,6 +566,10 @@ pub struct ReferenceLine<'r> {
     columns: [Row; 4],
     /// Error bound of the filter for every admissible `a, b`.
     bound: f64,
+    /// The reference's numerator against `d`, `N_v = t_d v_c - v_t d_c`, and the error bounds
+    /// of its coordinates, formed when [`ReferenceLine::orient_translated`] first needs it
+    /// (most lines never do).
+    pivot: OnceCell<([f64; 3], [f64; 3])>,
 }
 
 // Error bound of `ReferenceLine`. With m_ij = a_i b_j - a_j b_i and n_kl = v_k d_l - v_l d_k,
@@ -597,6 +610,7 @@ impl InteriorReference {
                 [n12, -n02, n01, 0.0],
             ],
             bound: 8.0 * sum * 1.0001 + REFERENCE_UNDERFLOW_GUARD,
+            pivot: OnceCell::new(),
         }
     }
 }
@@ -616,10 +630,60 @@ impl ReferenceLine<'_> {
         )
     }
 
+    /// The second filter stage of [`ReferenceLine::orient`]: the translated stage of
+    /// [`InteriorReference::orient_translated`] with the line's own `d` as the pivot instead of
+    /// `a` (see [`ReferenceLine::orient_translated_terms`]), so that the reference's numerator
+    /// is formed once per line rather than once per test. `None` when `t_d = 0`.
+    #[inline(never)]
+    pub fn orient_translated(&self, a: &Row, b: &Row) -> Option<Sign> {
+        let (det, bound) = self.orient_translated_terms(a, b)?;
+        decide(det, bound)
+    }
+
+    /// The value [`ReferenceLine::orient_translated`] decides on and its error bound, `None`
+    /// when `t_d = 0`. With `d` as the pivot, the row operations `h_k <- t_d h_k - t_k h_d` for
+    /// `k = a, b, v` multiply the determinant by `t_d^3` and leave
+    /// `[(N_a, 0); (N_b, 0); (N_v, 0); h_d]` with `N_k = t_d c_k - t_k c_d`, whose determinant
+    /// is `t_d det3 [N_a; N_b; N_v]` (expansion along the last column). So
+    /// `det [a; b; v_h; d] = -det3 [N_b; N_a; N_v] / t_d^2`, of the sign of
+    /// `-det3 [N_b; N_a; N_v]`: the value of `translated_terms` on these rows, whose bound
+    /// ([`TRANSLATED_BOUND`]) holds for any three rows given with their coordinates' error
+    /// bounds ([`row_numerator`] for `N_a` and `N_b`, `InteriorReference::numerator` for `N_v`,
+    /// as in [`InteriorReference::orient_translated`]). Fused multiply-add instructions are
+    /// used when the processor has them (as for [`orient4_translated_terms`]).
+    pub(super) fn orient_translated_terms(&self, a: &Row, b: &Row) -> Option<(f64, f64)> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the processor has FMA, the only feature the function is compiled for.
+            return unsafe { self.orient_translated_terms_fma(a, b) };
+        }
+        self.orient_translated_terms_portable(a, b)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    unsafe fn orient_translated_terms_fma(&self, a: &Row, b: &Row) -> Option<(f64, f64)> {
+        self.orient_translated_terms_portable(a, b)
+    }
+
+    #[inline(always)]
+    fn orient_translated_terms_portable(&self, a: &Row, b: &Row) -> Option<(f64, f64)> {
+        let d = &self.d;
+        if d[3] == 0.0 {
+            return None;
+        }
+        let reference = *self.pivot.get_or_init(|| self.reference.numerator(d));
+        let (det, bound) = translated_terms([row_numerator(d, b), row_numerator(d, a), reference]);
+        Some((det, bound * 1.0001 + REFERENCE_UNDERFLOW_GUARD))
+    }
+
     /// `InteriorReference::orient(a, b, d)`, exactly, for the `d` of this line.
     #[inline]
     pub fn orient(&self, a: &Row, b: &Row) -> Sign {
-        match self.orient_filter(a, b) {
+        match self
+            .orient_filter(a, b)
+            .or_else(|| self.orient_translated(a, b))
+        {
             Some(sign) => sign,
             None => self.reference.orient(a, b, &self.d),
         }

@@ -368,7 +368,15 @@ fn check_reference_line(
     if let Some(sign) = filter {
         assert_eq!(sign, expected, "{case}: line filter WRONG SIGN on {rows:?}");
     }
+    let translated = line.orient_translated(a, b);
+    if let Some(sign) = translated {
+        assert_eq!(
+            sign, expected,
+            "{case}: line translated stage WRONG SIGN on {rows:?}"
+        );
+    }
     let fallback = filter.is_none()
+        && translated.is_none()
         && interior.orient_filter(a, b, d).is_none()
         && interior.orient_translated(a, b, d).is_none();
     let before = exact_counts();

@@ -333,9 +333,10 @@ fn reference_translated_decides_close_rows_and_is_tight() {
     // The reference is the centroid of four caps whose dual points are nearly coplanar (as
     // when most caps lie on one circle), and the rows a, b, d are nearby caps near that plane:
     // the translated stage must decide nearly all, and a bound a hundred times smaller must
-    // give some wrong sign.
+    // give some wrong sign; the same for the line's translated stage (pivot d).
     let mut rng = rng(15);
     let (mut decided, mut total, mut wrong_with_smaller_bound) = (0, 0, 0);
+    let (mut line_decided, mut line_wrong_with_smaller_bound) = (0, 0);
     for spread in [1e-2, 1e-4, 1e-6] {
         for _ in 0..2_000 {
             let reference = close_caps_through_one_point(&mut rng, 0.5);
@@ -356,6 +357,12 @@ fn reference_translated_decides_close_rows_and_is_tight() {
             if decide(det, bound / 100.0).is_some_and(|sign| sign != expected) {
                 wrong_with_smaller_bound += 1;
             }
+            let line = interior.line(d);
+            line_decided += usize::from(line.orient_translated(a, b).is_some());
+            let (det, bound) = line.orient_translated_terms(a, b).unwrap();
+            if decide(det, bound / 100.0).is_some_and(|sign| sign != expected) {
+                line_wrong_with_smaller_bound += 1;
+            }
         }
     }
     assert!(
@@ -363,7 +370,11 @@ fn reference_translated_decides_close_rows_and_is_tight() {
         "decided only {decided} of {total}"
     );
     assert!(
-        wrong_with_smaller_bound > 0,
+        line_decided * 10 >= total * 9,
+        "line decided only {line_decided} of {total}"
+    );
+    assert!(
+        wrong_with_smaller_bound > 0 && line_wrong_with_smaller_bound > 0,
         "a hundred times smaller bound was never wrong: the bound is loose"
     );
 }
