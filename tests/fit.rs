@@ -119,17 +119,18 @@ fn floors(caps: &[Cap], d: &spherical_laguerre::Diagram, targets: &[f64]) -> Vec
         .collect()
 }
 
-#[test]
-fn uniform_centres_targets_spread_100x() {
-    // At the default tolerance: every cell within 1e-9 relative, or, where the closest centre
-    // pairs make the f64 weights too coarse for that, within the precision floor; such cells
-    // are few and still within 1e-8.
-    let n = 20000;
-    let (centres, targets) = (uniform(2, n), spread_targets(3, n, 100.0));
+/// Fit at the default tolerance and check every cell of an independently built diagram of the
+/// reported caps against 1e-9; also that the input is one the rounding of each row on its own
+/// cannot fit: some cell's floor (`floors`) is above 1e-9 of its target, so the fit had to
+/// choose the rows together.
+fn converges_past_the_rounding_floor(centres: &[[f64; 3]], targets: &[f64]) {
     let options = FitOptions::default();
-    let fit = match fit_radii(&centres, &targets, &options) {
+    let fit = match fit_radii(centres, targets, &options) {
         Ok(fit) => fit,
-        Err(FitError::NotConverged { best }) => *best,
+        Err(FitError::NotConverged { best }) => panic!(
+            "not converged: largest relative error {:e}",
+            best.max_relative_error
+        ),
         Err(e) => panic!("{e}"),
     };
     assert!(fit.iterations <= 15, "{} steps", fit.iterations);
@@ -139,8 +140,8 @@ fn uniform_centres_targets_spread_100x() {
         .map(|(&c, &r)| Cap::from_vector(c, r, RadiusUnit::Radians).unwrap())
         .collect();
     let d = diagram(&caps, Method::Hull).unwrap();
-    let floor = floors(&caps, &d, &targets);
-    let mut above = 0;
+    let floor = floors(&caps, &d, targets);
+    let mut beyond_floor = 0;
     for (i, &floor) in floor.iter().enumerate() {
         let area = d.cell(i as u32).map_or(0.0, |c| c.area);
         let (target, error) = (fit.targets[i], (area - fit.targets[i]).abs());
@@ -148,15 +149,37 @@ fn uniform_centres_targets_spread_100x() {
             area, fit.areas[i],
             "cell {i}: the reported area is the diagram's"
         );
-        if error > 1e-9 * target {
-            above += 1;
-            assert!(
-                error <= floor && error <= 1e-8 * target,
-                "cell {i}: error {error:e} sr, floor {floor:e} sr, target {target:e}"
-            );
-        }
+        assert!(
+            error <= 1e-9 * target,
+            "cell {i}: error {:e} of its target",
+            error / target
+        );
+        beyond_floor += usize::from(floor > 1e-9 * target);
     }
-    assert!(above <= n / 1000, "{above} cells above 1e-9");
+    assert!(beyond_floor > 0, "no cell needed rows chosen together");
+}
+
+#[test]
+fn uniform_centres_targets_spread_100x() {
+    let n = 20000;
+    converges_past_the_rounding_floor(&uniform(2, n), &spread_targets(3, n, 100.0));
+}
+
+#[test]
+fn close_pairs_of_centres_targets_spread_100x() {
+    // Twenty centres get a partner 1e-5 rad away: one ulp of a pair's cosines moves its shared
+    // edge by 1e-9 of the cells' areas and more.
+    let n = 20000;
+    let mut centres = uniform(4, n - 20);
+    let mut rng = rng(5);
+    for k in 0..20 {
+        let c = centres[k];
+        let d = random_direction(&mut rng);
+        let p = [0, 1, 2].map(|a| c[a] + 1e-5 * d[a]);
+        let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        centres.push(p.map(|x| x / norm));
+    }
+    converges_past_the_rounding_floor(&centres, &spread_targets(6, n, 100.0));
 }
 
 #[test]

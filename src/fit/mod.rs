@@ -12,6 +12,7 @@
 mod hessian;
 mod newton;
 mod ordering;
+mod polish;
 mod relax;
 
 /// Steps taken so far by the fits of this process, for a progress display to poll from
@@ -357,6 +358,12 @@ impl Problem {
             start,
             self.options.tolerance,
             self.options.max_iterations,
+        );
+        let outcome = polish::polish(
+            &self.representation(),
+            &self.targets,
+            self.options.tolerance,
+            outcome,
         );
         let fit = Fit {
             max_relative_error: outcome.max_relative_error,

@@ -83,11 +83,20 @@ pub(crate) fn evaluate(representation: &Representation, weights: &[f64]) -> Opti
             _ => r,
         })
         .collect();
+    evaluate_radii(representation, radii)
+}
+
+/// The diagram of the caps of these radii (in the representation's unit), with its cell
+/// areas; `None` when a radius makes no cap.
+pub(crate) fn evaluate_radii(
+    representation: &Representation,
+    radii: Vec<f64>,
+) -> Option<Evaluation> {
     let caps: Vec<Cap> = representation
         .centres
         .par_iter()
         .zip(&radii)
-        .map(|(&c, &r)| Cap::from_vector(c, r, unit))
+        .map(|(&c, &r)| Cap::from_vector(c, r, representation.unit))
         .collect::<Result<_, _>>()
         .ok()?;
     let diagram = crate::diagram(&caps, representation.method).ok()?;
@@ -206,7 +215,7 @@ pub(crate) fn newton(
         if at_precision_floor(&jacobian, &residual, targets, tolerance) {
             break;
         }
-        let Some(direction) = solver.direction(&jacobian, &residual) else {
+        let Some(direction) = solver.direction(&jacobian, &balanced(&residual, targets)) else {
             break;
         };
         let before = norm(&residual);
@@ -287,6 +296,25 @@ pub(crate) fn newton(
         history,
         diagram: best_is_current.then_some(current.diagram),
     }
+}
+
+/// The residual less its sum, spread over the cells in proportion to their targets.
+///
+/// The areas and the targets both add up to 4 pi, so the residual sums to zero but for the
+/// rounding of the areas. Its cells' rounding does not cancel, though: near the floor each
+/// cell's residual is a few ulps of noise, and their sum over n cells grows like `sqrt(n)`.
+/// `L p = -r` has a solution only for `r` summing to zero; the solve holds the last weight
+/// fixed and drops the last row, so the sum of the others would land on the last cell, at
+/// `1e-9` of its area at `1e5` cells. Spread evenly in relative terms, it costs each cell
+/// `|sum| / (4 pi)`, under `1e-13`.
+fn balanced(residual: &[f64], targets: &[f64]) -> Vec<f64> {
+    let sum: f64 = residual.iter().sum();
+    let share = sum / targets.iter().sum::<f64>();
+    residual
+        .iter()
+        .zip(targets)
+        .map(|(r, t)| r - share * t)
+        .collect()
 }
 
 /// Whether every cell is within the tolerance or within the precision that f64 weights can

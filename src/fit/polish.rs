@@ -1,0 +1,608 @@
+//! The last step of a fit: each cap's row chosen among neighbouring f64 values.
+//!
+//! Newton's iterates are real weights, and each weight reaches the diagram through its cap's
+//! f64 row `(c, t)`, rounded on its own. Where two centres are close, one ulp of either
+//! cosine `t` moves their shared edge so far that each cell's area changes by more than the
+//! tolerance (`papers/fit.md`, the precision floor), and independent rounding leaves such a
+//! cell off by up to half that, or more. The polish treats the ulps as what they are,
+//! integers.
+//!
+//! Around the cells still outside the tolerance it solves, by least squares on the linearised
+//! areas with each cell's error relative to its target, for the number of ulps by which every
+//! nearby cosine should move. It then fixes the difference of each strongly coupled pair to a
+//! whole number of ulps and solves again with those differences held: the part of the pair's
+//! error that no whole difference removes is carried by the pair's other neighbours, whose
+//! areas turn slowly with their weights. Every move is rounded to whole ulps, each moved cap
+//! gets the radius whose row has exactly the cosine wanted, and the exact diagram of the new
+//! caps decides: a round is kept only when it lowers the largest relative error.
+
+use super::hessian::{area_jacobian, Laplacian};
+use super::newton::{evaluate_radii, max_relative_error, Evaluation, Outcome, Representation};
+use crate::cap::{Cap, RadiusUnit};
+use nalgebra::{DMatrix, DVector};
+
+/// A cell is worked on when its relative error exceeds this fraction of the tolerance.
+const CRITICAL: f64 = 0.5;
+
+/// The cells within this many Delaunay steps of a critical cell may move; up to
+/// `MAX_RINGS` where that is not enough (next to close pairs, whose rounding error must be
+/// spread over many cells).
+const RINGS: usize = 2;
+const MAX_RINGS: usize = 4;
+
+/// A pair's difference is held to whole ulps when one ulp of it moves either cell by more
+/// than this fraction of the tolerance.
+const STRONG: f64 = 0.25;
+
+/// More critical cells than this, and the errors are not the rounding of close pairs: the
+/// polish leaves the iterate alone.
+const MAX_CRITICAL: usize = 1 << 16;
+
+/// Reweighted least-squares steps towards the smallest largest error of a neighbourhood.
+const LAWSON_STEPS: usize = 8;
+
+/// Passes over the cells still critical (by the linearised areas) within one round.
+const PASSES: usize = 3;
+
+/// Rounds of moves, each checked on its exact diagram.
+const MAX_ROUNDS: usize = 4;
+
+/// Polish the best iterate of a Newton iteration (see the module documentation); the result
+/// has a largest relative error no larger than `outcome`'s.
+pub(crate) fn polish(
+    representation: &Representation,
+    targets: &[f64],
+    tolerance: f64,
+    mut outcome: Outcome,
+) -> Outcome {
+    if outcome.max_relative_error <= tolerance {
+        return outcome;
+    }
+    let Some(mut evaluation) = outcome.diagram.take().map_or_else(
+        || evaluate_radii(representation, outcome.radii.clone()),
+        |diagram| {
+            Some(Evaluation {
+                diagram,
+                areas: outcome.areas.clone(),
+                radii: outcome.radii.clone(),
+            })
+        },
+    ) else {
+        return outcome;
+    };
+    for _ in 0..MAX_ROUNDS {
+        if outcome.max_relative_error <= tolerance {
+            break;
+        }
+        let Some(moves) = plan_moves(targets, tolerance, &evaluation) else {
+            break;
+        };
+        let Some((radii, weights)) = apply(representation, &evaluation, &outcome.weights, &moves)
+        else {
+            break;
+        };
+        let Some(trial) = evaluate_radii(representation, radii) else {
+            break;
+        };
+        let error = max_relative_error(&trial.areas, targets);
+        let better = error < outcome.max_relative_error;
+        if !better || trial.areas.iter().any(|&a| a <= 0.0) {
+            break;
+        }
+        outcome.max_relative_error = error;
+        outcome.weights = weights;
+        outcome.radii = trial.radii.clone();
+        outcome.areas = trial.areas.clone();
+        evaluation = trial;
+    }
+    outcome.diagram = Some(evaluation.diagram);
+    outcome
+}
+
+/// The whole-ulp moves of the cosines for one round, as `(cap, ulps down)`; `None` when there
+/// is nothing to do or too much.
+///
+/// The critical cells are taken worst first. Each gets the moves of its own neighbourhood,
+/// solved against the residual that the linearised areas predict after the moves already
+/// planned, so later neighbourhoods see, and may correct, what earlier ones did to their
+/// cells.
+fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Option<Vec<(u32, i64)>> {
+    let n = targets.len();
+    let mut residual: Vec<f64> = evaluation
+        .areas
+        .iter()
+        .zip(targets)
+        .map(|(a, t)| a - t)
+        .collect();
+    let critical_at = |residual: &[f64], i: u32| {
+        residual[i as usize].abs() > CRITICAL * tolerance * targets[i as usize]
+    };
+    let mut critical: Vec<u32> = (0..n as u32)
+        .filter(|&i| critical_at(&residual, i))
+        .collect();
+    if critical.is_empty() || critical.len() > MAX_CRITICAL {
+        return None;
+    }
+    let relative = |residual: &[f64], i: u32| residual[i as usize].abs() / targets[i as usize];
+    critical.sort_by(|&a, &b| relative(&residual, b).total_cmp(&relative(&residual, a)));
+    let diagram = &evaluation.diagram;
+    let coupling = Coupling::new(&area_jacobian(diagram), n);
+    // One ulp down of cosine `t` raises the weight `-log t` by `ulp / t`.
+    let ulp_weight: Vec<f64> = (0..n as u32)
+        .map(|i| {
+            let t = diagram.plane(i)[3];
+            (t - t.next_down()) / t
+        })
+        .collect();
+    // The gauge's cap keeps its radius, and so do point caps (their cosine cannot rise).
+    let smallest = evaluation
+        .radii
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let movable =
+        |i: u32| evaluation.radii[i as usize] > smallest && evaluation.areas[i as usize] > 0.0;
+    let problem = Problem {
+        coupling: &coupling,
+        targets,
+        ulp_weight: &ulp_weight,
+        tolerance,
+        neighbors: |i: u32| diagram.neighbors(i),
+    };
+    let mut planned = vec![0i64; n];
+    let mut ring = vec![u8::MAX; n];
+    for pass in 0..PASSES {
+        if pass > 0 {
+            critical.retain(|&i| critical_at(&residual, i));
+            critical.sort_by(|&a, &b| relative(&residual, b).total_cmp(&relative(&residual, a)));
+        }
+        for &i in &critical {
+            if !critical_at(&residual, i) {
+                continue;
+            }
+            // The cells within `rings` Delaunay steps of `i`, from `RINGS` up to `MAX_RINGS` while
+            // the neighbourhood cannot bring its cells within the tolerance.
+            let mut chosen: Option<(f64, Vec<(u32, i64)>)> = None;
+            // Cells outside the tolerance get the wider neighbourhoods and the reweighting.
+            let thorough = relative(&residual, i) > tolerance;
+            for rings in RINGS..=MAX_RINGS {
+                let mut reached = vec![i];
+                ring[i as usize] = 0;
+                let mut first = 0;
+                for step in 1..=rings as u8 {
+                    let last = reached.len();
+                    for k in first..last {
+                        for &j in diagram.neighbors(reached[k]) {
+                            if ring[j as usize] == u8::MAX {
+                                ring[j as usize] = step;
+                                reached.push(j);
+                            }
+                        }
+                    }
+                    first = last;
+                }
+                for &k in &reached {
+                    ring[k as usize] = u8::MAX;
+                }
+                let mut cells: Vec<u32> = reached.into_iter().filter(|&k| movable(k)).collect();
+                cells.sort_unstable();
+                let solution = problem
+                    .solve(&cells, &residual, thorough)
+                    .unwrap_or_default();
+                if let Some(found) = solution.found {
+                    if chosen.as_ref().is_none_or(|c| found.0 < c.0) {
+                        chosen = Some(found);
+                    }
+                }
+                // Only a coupled pair's error needs a wider neighbourhood.
+                if !(solution.coupled && thorough)
+                    || chosen.as_ref().is_some_and(|c| c.0 <= CRITICAL * tolerance)
+                {
+                    break;
+                }
+            }
+            for (k, ulps) in chosen.map(|c| c.1).unwrap_or_default() {
+                if ulps == 0 {
+                    continue;
+                }
+                planned[k as usize] += ulps;
+                let change = ulps as f64 * ulp_weight[k as usize];
+                residual[k as usize] += coupling.diagonal[k as usize] * change;
+                for &(j, weight) in coupling.of(k) {
+                    residual[j as usize] -= weight * change;
+                }
+            }
+        }
+    }
+    let moves: Vec<(u32, i64)> = (0..n as u32)
+        .zip(planned)
+        .filter(|&(_, ulps)| ulps != 0)
+        .collect();
+    (!moves.is_empty()).then_some(moves)
+}
+
+/// The caps' radii and weights after the moves; `None` when some cosine cannot be met.
+fn apply(
+    representation: &Representation,
+    evaluation: &Evaluation,
+    weights: &[f64],
+    moves: &[(u32, i64)],
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut radii = evaluation.radii.clone();
+    let mut weights = weights.to_vec();
+    for &(i, ulps) in moves {
+        let i = i as usize;
+        let before = evaluation.diagram.plane(i as u32)[3];
+        let wanted = f64::from_bits(before.to_bits().checked_add_signed(-ulps)?);
+        if !(wanted > 0.0 && wanted < 1.0) {
+            return None;
+        }
+        let (radius, reached) = radius_for_cosine(
+            representation.centres[i],
+            radii[i],
+            representation.unit,
+            wanted,
+        )?;
+        radii[i] = radius;
+        weights[i] -= ((reached - before) / before).ln_1p();
+    }
+    Some((radii, weights))
+}
+
+/// A radius near `radius` whose cap about `centre` has the row cosine `wanted`, or the nearest
+/// one reached, with that cosine. The cosine falls as the radius grows (up to rounding), so
+/// the search brackets `wanted` by doubling steps in the radius's bits, then bisects.
+fn radius_for_cosine(
+    centre: [f64; 3],
+    radius: f64,
+    unit: RadiusUnit,
+    wanted: f64,
+) -> Option<(f64, f64)> {
+    let cosine = |bits: u64| -> Option<f64> {
+        Cap::from_vector(centre, f64::from_bits(bits), unit)
+            .ok()
+            .map(|cap| cap.plane()[3])
+    };
+    let start = radius.to_bits();
+    let here = cosine(start)?;
+    if here == wanted {
+        return Some((radius, here));
+    }
+    // `near` is on the side of `wanted` where the cosine is still on `here`'s side; `far` past it.
+    let grow = wanted < here;
+    let mut near = start;
+    let mut stride: u64 = 1;
+    let far = loop {
+        let candidate = if grow {
+            near.checked_add(stride)?
+        } else {
+            near.checked_sub(stride)?
+        };
+        let value = cosine(candidate)?;
+        if (grow && value <= wanted) || (!grow && value >= wanted) {
+            break candidate;
+        }
+        near = candidate;
+        stride = stride.checked_mul(2)?;
+    };
+    let (mut near, mut far) = (near, far);
+    while near.abs_diff(far) > 1 {
+        let middle = near.min(far) + near.abs_diff(far) / 2;
+        let value = cosine(middle)?;
+        if (grow && value <= wanted) || (!grow && value >= wanted) {
+            far = middle;
+        } else {
+            near = middle;
+        }
+    }
+    let (at_near, at_far) = (cosine(near)?, cosine(far)?);
+    if (at_far - wanted).abs() <= (at_near - wanted).abs() {
+        Some((f64::from_bits(far), at_far))
+    } else {
+        Some((f64::from_bits(near), at_near))
+    }
+}
+
+/// The Jacobian's edge weights `L_ij` per cell, in compressed rows.
+struct Coupling {
+    offsets: Vec<usize>,
+    entries: Vec<(u32, f64)>,
+    diagonal: Vec<f64>,
+}
+
+impl Coupling {
+    fn new(jacobian: &Laplacian, n: usize) -> Coupling {
+        let mut counts = vec![0usize; n + 1];
+        for &(i, j, _) in &jacobian.edges {
+            counts[i as usize + 1] += 1;
+            counts[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            counts[k + 1] += counts[k];
+        }
+        let offsets = counts.clone();
+        let mut fill = counts;
+        let mut entries = vec![(0u32, 0.0); offsets[n]];
+        for &(i, j, weight) in &jacobian.edges {
+            entries[fill[i as usize]] = (j, weight);
+            fill[i as usize] += 1;
+            entries[fill[j as usize]] = (i, weight);
+            fill[j as usize] += 1;
+        }
+        Coupling {
+            offsets,
+            entries,
+            diagonal: jacobian.diagonal.clone(),
+        }
+    }
+
+    fn of(&self, i: u32) -> &[(u32, f64)] {
+        &self.entries[self.offsets[i as usize]..self.offsets[i as usize + 1]]
+    }
+}
+
+/// The moves found for one neighbourhood, with the largest relative error they predict, if
+/// they improve on it; and whether it holds a strongly coupled pair.
+#[derive(Default)]
+struct Solution {
+    found: Option<(f64, Vec<(u32, i64)>)>,
+    coupled: bool,
+}
+
+/// What each neighbourhood is solved from.
+struct Problem<'a, N> {
+    coupling: &'a Coupling,
+    targets: &'a [f64],
+    ulp_weight: &'a [f64],
+    tolerance: f64,
+    neighbors: N,
+}
+
+impl<'a, N: Fn(u32) -> &'a [u32]> Problem<'a, N> {
+    /// Whole-ulp moves for the moving `cells` (sorted), with the minimax search next to
+    /// coupled pairs when `thorough`, that lower the predicted relative errors
+    /// of the cells they touch (in the sum of squares, without raising the largest), with the
+    /// largest predicted (see [`Solution`]); `None` when the linear algebra fails.
+    fn solve(&self, cells: &[u32], residual: &[f64], thorough: bool) -> Option<Solution> {
+        if cells.is_empty() {
+            return None;
+        }
+        // The equations: every cell whose area a moving cell changes.
+        let mut equations: Vec<u32> = cells.to_vec();
+        for &k in cells {
+            equations.extend_from_slice((self.neighbors)(k));
+        }
+        equations.sort_unstable();
+        equations.dedup();
+        let row_of = |i: u32| equations.binary_search(&i).ok();
+        // Column k: the change of each cell's relative error when cosine k moves one ulp down.
+        let mut matrix = DMatrix::<f64>::zeros(equations.len(), cells.len());
+        for (column, &k) in cells.iter().enumerate() {
+            let dw = self.ulp_weight[k as usize];
+            let own = row_of(k)?;
+            matrix[(own, column)] =
+                self.coupling.diagonal[k as usize] * dw / self.targets[k as usize];
+            for &(j, weight) in self.coupling.of(k) {
+                let row = row_of(j)?;
+                matrix[(row, column)] -= weight * dw / self.targets[j as usize];
+            }
+        }
+        let errors = DVector::from_iterator(
+            equations.len(),
+            equations
+                .iter()
+                .map(|&i| residual[i as usize] / self.targets[i as usize]),
+        );
+        let before = errors.amax();
+        let real = least_squares(&matrix, &(-&errors))?;
+        // Pairs whose difference must be a whole number of ulps: one ulp of it moves a cell
+        // by a good part of the tolerance.
+        let index_of = |i: u32| cells.binary_search(&i).ok();
+        let mut pairs = UnionFind::new(cells.len());
+        for (a, &i) in cells.iter().enumerate() {
+            for &(j, weight) in self.coupling.of(i) {
+                let Some(b) = index_of(j) else { continue };
+                let step = weight * self.ulp_weight[i as usize].max(self.ulp_weight[j as usize]);
+                let smaller = self.targets[i as usize].min(self.targets[j as usize]);
+                if step > STRONG * self.tolerance * smaller {
+                    pairs.union(a as u32, b as u32);
+                }
+            }
+        }
+        // Each cell's whole-ulp offset from the first cell of its coupled set.
+        let root: Vec<usize> = (0..cells.len())
+            .map(|a| pairs.find(a as u32) as usize)
+            .collect();
+        let mut offsets: Vec<i64> = (0..cells.len())
+            .map(|a| (real[a] - real[root[a]]).round() as i64)
+            .collect();
+        let coupled = (0..cells.len()).any(|a| root[a] != a);
+        let mut best = self.held(&matrix, &errors, &root, &offsets, false)?;
+        // Try each coupled cell one ulp either way of its rounded offset.
+        for a in 0..cells.len() {
+            if root[a] == a {
+                continue;
+            }
+            for change in [-1, 1] {
+                offsets[a] += change;
+                match self.held(&matrix, &errors, &root, &offsets, false) {
+                    Some(candidate) if candidate.0 < best.0 => best = candidate,
+                    _ => offsets[a] -= change,
+                }
+            }
+        }
+        if coupled && thorough && best.0 > CRITICAL * self.tolerance {
+            if let Some(candidate) = self.held(&matrix, &errors, &root, &offsets, true) {
+                if candidate.0 < best.0 {
+                    best = candidate;
+                }
+            }
+        }
+        let (after, ulps) = best;
+        let moved = DVector::from_iterator(ulps.len(), ulps.iter().map(|&u| u as f64));
+        let improved =
+            after < before || (&errors + &matrix * moved).norm_squared() < errors.norm_squared();
+        Some(Solution {
+            found: (after <= before && improved)
+                .then(|| (after, cells.iter().copied().zip(ulps).collect())),
+            coupled,
+        })
+    }
+
+    /// The whole-ulp moves with each coupled set's offsets held (`root[a]` is cell `a`'s
+    /// set, `offsets[a]` its difference from the set's root), and the largest relative error
+    /// they predict; towards the smallest largest error with `minimax`, by least squares
+    /// otherwise.
+    fn held(
+        &self,
+        matrix: &DMatrix<f64>,
+        errors: &DVector<f64>,
+        root: &[usize],
+        offsets: &[i64],
+        minimax: bool,
+    ) -> Option<(f64, Vec<i64>)> {
+        let roots: Vec<usize> = (0..root.len()).filter(|&a| root[a] == a).collect();
+        let column: Vec<usize> = root
+            .iter()
+            .map(|r| roots.binary_search(r).ok())
+            .collect::<Option<_>>()?;
+        let mut reduced = DMatrix::<f64>::zeros(matrix.nrows(), roots.len());
+        let mut shifted = -errors;
+        for a in 0..root.len() {
+            for row in 0..matrix.nrows() {
+                reduced[(row, column[a])] += matrix[(row, a)];
+                shifted[row] -= matrix[(row, a)] * offsets[a] as f64;
+            }
+        }
+        let rounded = |shares: &DVector<f64>| {
+            let ulps: Vec<i64> = (0..root.len())
+                .map(|a| shares[column[a]].round() as i64 + offsets[a])
+                .collect();
+            let moved = DVector::from_iterator(ulps.len(), ulps.iter().map(|&u| u as f64));
+            ((errors + matrix * moved).amax(), ulps)
+        };
+        let mut weights = DVector::<f64>::from_element(matrix.nrows(), 1.0);
+        let mut best = rounded(&least_squares(&reduced, &shifted)?);
+        // Where least squares leaves a cell critical, Lawson's reweighting moves the solution
+        // towards the smallest largest error: each equation's weight is multiplied by its
+        // error, so the errors level out.
+        for _ in 0..if minimax { LAWSON_STEPS } else { 0 } {
+            if best.0 <= CRITICAL * self.tolerance {
+                break;
+            }
+            let shares = least_squares(
+                &DMatrix::from_fn(reduced.nrows(), reduced.ncols(), |r, c| {
+                    reduced[(r, c)] * weights[r].sqrt()
+                }),
+                &DVector::from_fn(shifted.len(), |r, _| shifted[r] * weights[r].sqrt()),
+            )?;
+            let left = &reduced * &shares - &shifted;
+            let candidate = rounded(&shares);
+            if candidate.0 < best.0 {
+                best = candidate;
+            }
+            for r in 0..weights.len() {
+                weights[r] *= left[r].abs().max(1e-6 * left.amax());
+            }
+            let total = weights.sum();
+            if !(total > 0.0 && total.is_finite()) {
+                break;
+            }
+            weights /= total;
+        }
+        Some(best)
+    }
+}
+
+/// The least-squares solution of `matrix x = rhs`, from the normal equations (the columns are
+/// few and, once strongly coupled pairs are held together, far from dependent), or from the
+/// singular value decomposition (the smallest solution) when their Cholesky factorisation
+/// fails.
+fn least_squares(matrix: &DMatrix<f64>, rhs: &DVector<f64>) -> Option<DVector<f64>> {
+    let normal = matrix.tr_mul(matrix);
+    let x = match normal.cholesky() {
+        Some(factor) => factor.solve(&matrix.tr_mul(rhs)),
+        None => {
+            let svd = matrix.clone().svd(true, true);
+            let largest = svd.singular_values.amax();
+            if largest.is_nan() || largest <= 0.0 {
+                return None;
+            }
+            svd.solve(rhs, 1e-12 * largest).ok()?
+        }
+    };
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Disjoint sets of indices, for grouping cells.
+struct UnionFind {
+    parent: Vec<u32>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> UnionFind {
+        UnionFind {
+            parent: (0..n as u32).collect(),
+        }
+    }
+
+    fn find(&mut self, mut i: u32) -> u32 {
+        while self.parent[i as usize] != i {
+            let up = self.parent[self.parent[i as usize] as usize];
+            self.parent[i as usize] = up;
+            i = up;
+        }
+        i
+    }
+
+    fn union(&mut self, a: u32, b: u32) {
+        let (a, b) = (self.find(a), self.find(b));
+        if a != b {
+            self.parent[a.max(b) as usize] = a.min(b);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn radii_are_found_for_cosines_whole_ulps_away() {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let units = [
+            (RadiusUnit::Degrees, 180.0 / std::f64::consts::PI),
+            (RadiusUnit::Radians, 1.0),
+            (
+                RadiusUnit::Kilometres {
+                    sphere_radius_km: 6371.0088,
+                },
+                6371.0088,
+            ),
+        ];
+        let mut checked = 0;
+        for _ in 0..300 {
+            // Centres off the unit sphere too: the row's cosine is corrected for `|c|`.
+            let centre = [0, 1, 2].map(|_| rng.gen_range(-1.0..1.0f64));
+            let (unit, per_radian) = units[rng.gen_range(0..units.len())];
+            let radius = 10f64.powf(rng.gen_range(-6.0..0.0)) * per_radian;
+            let Ok(cap) = Cap::from_vector(centre, radius, unit) else {
+                continue;
+            };
+            let here = cap.plane()[3];
+            let ulps: i64 = rng.gen_range(-300..=300);
+            let wanted = f64::from_bits(here.to_bits().wrapping_add_signed(ulps));
+            let (found, reached) = radius_for_cosine(centre, radius, unit, wanted).unwrap();
+            let rebuilt = Cap::from_vector(centre, found, unit).unwrap().plane()[3];
+            assert_eq!(rebuilt, reached, "the cosine reported is the row's");
+            assert_eq!(
+                reached, wanted,
+                "radius {radius} ({unit:?}): {ulps} ulps from {here} not met"
+            );
+            checked += 1;
+        }
+        assert!(checked > 250);
+    }
+}
