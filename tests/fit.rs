@@ -120,9 +120,10 @@ fn floors(caps: &[Cap], d: &spherical_laguerre::Diagram, targets: &[f64]) -> Vec
 }
 
 /// Fit at the default tolerance and check every cell of an independently built diagram of the
-/// reported caps against 1e-9; also that the input is one the rounding of each row on its own
-/// cannot fit: some cell's floor (`floors`) is above 1e-9 of its target, so the fit had to
-/// choose the rows together.
+/// reported caps against 1e-9; also that the input is one where rows rounded one by one are
+/// not good enough: some cell's floor (`floors`) is above 1e-9 of its target, and no Newton
+/// iterate (each cap's row rounded on its own) met the tolerance, so the polish, which
+/// chooses the rows together, had to.
 fn converges_past_the_rounding_floor(centres: &[[f64; 3]], targets: &[f64]) {
     let options = FitOptions::default();
     let fit = match fit_radii(centres, targets, &options) {
@@ -156,7 +157,16 @@ fn converges_past_the_rounding_floor(centres: &[[f64; 3]], targets: &[f64]) {
         );
         beyond_floor += usize::from(floor > 1e-9 * target);
     }
-    assert!(beyond_floor > 0, "no cell needed rows chosen together");
+    assert!(beyond_floor > 0, "no cell's floor is above the tolerance");
+    let newton_best = fit
+        .history
+        .iter()
+        .map(|s| s.max_relative_error)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        newton_best > 1e-9,
+        "Newton alone reached {newton_best:e}: the input does not need the polish"
+    );
 }
 
 #[test]

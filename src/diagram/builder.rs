@@ -783,7 +783,7 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
         // v0), so their sum is the argument of the product of their phasors: one atan2 per
         // cell. A phasor's size is at most 4.2, so the product is rescaled every 64 factors,
         // long before it could overflow (4.2^64 < 10^40).
-        let normal = |k: usize| scale_to_unit_range(edge_normal(k % m)).unwrap_or([0.0; 3]);
+        let normal = |k: usize| moderate(edge_normal(k % m));
         let corner =
             |k: usize, before: [f64; 3], after: [f64; 3]| edge_crossing(before, after, at(k));
         let (mut before, mut after) = (normal(m - 1), normal(0));
@@ -816,13 +816,26 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
     2.0 * PI - turning
 }
 
+/// `v` scaled by a power of two (exactly) when its largest entry is outside `[2^-200, 2^200]`,
+/// so that products of a few such vectors neither underflow nor overflow; zero stays zero.
+fn moderate(v: [f64; 3]) -> [f64; 3] {
+    const LOW: f64 = f64::from_bits((1023 - 200) << 52);
+    const HIGH: f64 = f64::from_bits((1023 + 200) << 52);
+    let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if (LOW..=HIGH).contains(&largest) {
+        v
+    } else {
+        scale_to_unit_range(v).unwrap_or([0.0; 3])
+    }
+}
+
 /// A cell's vertex again, as the crossing of the great circles of its two edges, whose
-/// normals `before` and `after` (largest entry in `[0.5, 1]`, from the rows) are accurate to a
-/// few ulps however close the generators are; `stored`, the facet normal through the three dual
-/// points, is only accurate to about `u / d` for dual points `d` apart, and its error would move
-/// the cell's area by that much times the edge's length. The stored vertex is kept where the
-/// circles cross at a shallow angle (sine below 1/16), where the crossing is the less accurate;
-/// it also gives the crossing's sign.
+/// normals `before` and `after` (from the rows, largest entries within `2^±200`) are accurate
+/// to a few ulps however close the generators are; `stored`, the facet normal through the three
+/// dual points, is only accurate to about `u / d` for dual points `d` apart, and its error would
+/// move the cell's area by that much times the edge's length. The crossing is accurate where
+/// the circles cross steeply; where they cross at a shallow angle (sine below 1/16) the stored
+/// vertex is kept. The stored vertex also gives the crossing's sign.
 fn edge_crossing(before: [f64; 3], after: [f64; 3], stored: [f64; 3]) -> [f64; 3] {
     let v = cross(before, after);
     let size = dot(v, v);

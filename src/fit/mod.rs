@@ -6,8 +6,10 @@
 //! scales every dual point `P_i* = e^{w_i} c_i` by one factor and leaves the diagram as it is
 //! (a gauge), so the radii are reported in the gauge whose smallest radius is
 //! [`FitOptions::min_radius`]. Every iterate is an exact diagram (`newton`); the Jacobian of
-//! the areas is read off it in O(n) (`hessian`); [`relax`] alternates Lloyd steps with the
-//! fit. `papers/fit.md` derives the Jacobian and states what is and is not guaranteed.
+//! the areas is read off it in O(n) (`hessian`); the last iterate's rows are chosen together,
+//! whole ulps at a time, where rounding each on its own would leave cells outside the
+//! tolerance (`polish`); [`relax`] alternates Lloyd steps with the fit. `papers/fit.md`
+//! derives the Jacobian and states what is and is not guaranteed.
 
 mod hessian;
 mod newton;
@@ -90,7 +92,9 @@ pub struct Fit {
     pub iterations: usize,
     /// Largest `|areas[i] - targets[i]| / targets[i]`.
     pub max_relative_error: f64,
-    /// The starting point, then one entry per Newton step.
+    /// The starting point, then one entry per Newton step (the rounding polish that may
+    /// follow the last step, `papers/fit.md`, is not recorded here; it only ever lowers
+    /// `max_relative_error`).
     pub history: Vec<Step>,
 }
 

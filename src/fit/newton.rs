@@ -33,7 +33,7 @@ pub(crate) const SMALLEST_COSINE: f64 = 1e-12;
 
 /// The largest relative error below which a Newton step that needs damping, or does not
 /// reduce the error, ends the iteration.
-const ROUNDING_REGIME: f64 = 1e-7;
+pub(crate) const ROUNDING_REGIME: f64 = 1e-7;
 
 /// How often a step may be halved before the iteration gives up.
 const MAX_HALVINGS: u32 = 40;

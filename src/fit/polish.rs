@@ -7,17 +7,23 @@
 //! cell off by up to half that, or more. The polish treats the ulps as what they are,
 //! integers.
 //!
-//! Around the cells still outside the tolerance it solves, by least squares on the linearised
+//! Around the cells outside half the tolerance it solves, by least squares on the linearised
 //! areas with each cell's error relative to its target, for the number of ulps by which every
 //! nearby cosine should move. It then fixes the difference of each strongly coupled pair to a
 //! whole number of ulps and solves again with those differences held: the part of the pair's
 //! error that no whole difference removes is carried by the pair's other neighbours, whose
 //! areas turn slowly with their weights. Every move is rounded to whole ulps, each moved cap
-//! gets the radius whose row has exactly the cosine wanted, and the exact diagram of the new
-//! caps decides: a round is kept only when it lowers the largest relative error.
+//! gets a radius whose row has the cosine wanted (or the nearest one its unit reaches), and
+//! the exact diagram of the new caps decides: a round is kept only when it lowers the largest
+//! relative error.
+//!
+//! It runs only on an iterate already close to the solution (the iteration's rounding regime):
+//! its moves are a few hundred ulps, and the errors it removes are those of rounding.
 
 use super::hessian::{area_jacobian, Laplacian};
-use super::newton::{evaluate_radii, max_relative_error, Evaluation, Outcome, Representation};
+use super::newton::{
+    evaluate_radii, max_relative_error, Evaluation, Outcome, Representation, ROUNDING_REGIME,
+};
 use crate::cap::{Cap, RadiusUnit};
 use nalgebra::{DMatrix, DVector};
 
@@ -34,9 +40,15 @@ const MAX_RINGS: usize = 4;
 /// than this fraction of the tolerance.
 const STRONG: f64 = 0.25;
 
-/// More critical cells than this, and the errors are not the rounding of close pairs: the
+/// More critical cells than this, or than one in `CRITICAL_SHARE`, and the errors are not the
+/// rounding of close pairs (a tolerance below what the diagram's areas resolve, say): the
 /// polish leaves the iterate alone.
 const MAX_CRITICAL: usize = 1 << 16;
+const CRITICAL_SHARE: usize = 8;
+
+/// The largest move, in ulps, a neighbourhood may ask of one cosine (a bound that keeps the
+/// integer arithmetic far from overflow; the moves the polish needs are a few hundred).
+const MAX_MOVE: f64 = (1u64 << 40) as f64;
 
 /// Reweighted least-squares steps towards the smallest largest error of a neighbourhood.
 const LAWSON_STEPS: usize = 8;
@@ -55,7 +67,7 @@ pub(crate) fn polish(
     tolerance: f64,
     mut outcome: Outcome,
 ) -> Outcome {
-    if outcome.max_relative_error <= tolerance {
+    if outcome.max_relative_error <= tolerance || outcome.max_relative_error > ROUNDING_REGIME {
         return outcome;
     }
     let Some(mut evaluation) = outcome.diagram.take().map_or_else(
@@ -77,10 +89,7 @@ pub(crate) fn polish(
         let Some(moves) = plan_moves(targets, tolerance, &evaluation) else {
             break;
         };
-        let Some((radii, weights)) = apply(representation, &evaluation, &outcome.weights, &moves)
-        else {
-            break;
-        };
+        let (radii, weights) = apply(representation, &evaluation, &outcome.weights, &moves);
         let Some(trial) = evaluate_radii(representation, radii) else {
             break;
         };
@@ -120,7 +129,7 @@ fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Optio
     let mut critical: Vec<u32> = (0..n as u32)
         .filter(|&i| critical_at(&residual, i))
         .collect();
-    if critical.is_empty() || critical.len() > MAX_CRITICAL {
+    if critical.is_empty() || critical.len() > MAX_CRITICAL.min(n / CRITICAL_SHARE + 16) {
         return None;
     }
     let relative = |residual: &[f64], i: u32| residual[i as usize].abs() / targets[i as usize];
@@ -140,9 +149,12 @@ fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Optio
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let movable =
-        |i: u32| evaluation.radii[i as usize] > smallest && evaluation.areas[i as usize] > 0.0;
-    let problem = Problem {
+    let movable = |i: u32| {
+        evaluation.radii[i as usize] > smallest
+            && evaluation.areas[i as usize] > 0.0
+            && diagram.plane(i)[3] < 1.0
+    };
+    let problem = Neighbourhoods {
         coupling: &coupling,
         targets,
         ulp_weight: &ulp_weight,
@@ -150,7 +162,7 @@ fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Optio
         neighbors: |i: u32| diagram.neighbors(i),
     };
     let mut planned = vec![0i64; n];
-    let mut ring = vec![u8::MAX; n];
+    let mut reached_yet = vec![false; n];
     for pass in 0..PASSES {
         if pass > 0 {
             critical.retain(|&i| critical_at(&residual, i));
@@ -167,14 +179,14 @@ fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Optio
             let thorough = relative(&residual, i) > tolerance;
             for rings in RINGS..=MAX_RINGS {
                 let mut reached = vec![i];
-                ring[i as usize] = 0;
+                reached_yet[i as usize] = true;
                 let mut first = 0;
-                for step in 1..=rings as u8 {
+                for _ in 0..rings {
                     let last = reached.len();
                     for k in first..last {
                         for &j in diagram.neighbors(reached[k]) {
-                            if ring[j as usize] == u8::MAX {
-                                ring[j as usize] = step;
+                            if !reached_yet[j as usize] {
+                                reached_yet[j as usize] = true;
                                 reached.push(j);
                             }
                         }
@@ -182,7 +194,7 @@ fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Optio
                     first = last;
                 }
                 for &k in &reached {
-                    ring[k as usize] = u8::MAX;
+                    reached_yet[k as usize] = false;
                 }
                 let mut cells: Vec<u32> = reached.into_iter().filter(|&k| movable(k)).collect();
                 cells.sort_unstable();
@@ -221,32 +233,40 @@ fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Optio
     (!moves.is_empty()).then_some(moves)
 }
 
-/// The caps' radii and weights after the moves; `None` when some cosine cannot be met.
+/// The caps' radii and weights after the moves. A cap whose cosine cannot be met, or whose
+/// radius would fall below the gauge's (the smallest), stays as it is: the exact diagram of the
+/// round judges the moves together anyway.
 fn apply(
     representation: &Representation,
     evaluation: &Evaluation,
     weights: &[f64],
     moves: &[(u32, i64)],
-) -> Option<(Vec<f64>, Vec<f64>)> {
+) -> (Vec<f64>, Vec<f64>) {
     let mut radii = evaluation.radii.clone();
     let mut weights = weights.to_vec();
+    let smallest = radii.iter().copied().fold(f64::INFINITY, f64::min);
     for &(i, ulps) in moves {
         let i = i as usize;
         let before = evaluation.diagram.plane(i as u32)[3];
-        let wanted = f64::from_bits(before.to_bits().checked_add_signed(-ulps)?);
+        let Some(bits) = before.to_bits().checked_add_signed(-ulps) else {
+            continue;
+        };
+        let wanted = f64::from_bits(bits);
         if !(wanted > 0.0 && wanted < 1.0) {
-            return None;
+            continue;
         }
-        let (radius, reached) = radius_for_cosine(
-            representation.centres[i],
-            radii[i],
-            representation.unit,
-            wanted,
-        )?;
-        radii[i] = radius;
-        weights[i] -= ((reached - before) / before).ln_1p();
+        let unit = representation.unit;
+        let Some((radius, reached)) =
+            radius_for_cosine(representation.centres[i], radii[i], unit, wanted)
+        else {
+            continue;
+        };
+        if radius > smallest {
+            radii[i] = radius;
+            weights[i] -= ((reached - before) / before).ln_1p();
+        }
     }
-    Some((radii, weights))
+    (radii, weights)
 }
 
 /// A radius near `radius` whose cap about `centre` has the row cosine `wanted`, or the nearest
@@ -350,7 +370,7 @@ struct Solution {
 }
 
 /// What each neighbourhood is solved from.
-struct Problem<'a, N> {
+struct Neighbourhoods<'a, N> {
     coupling: &'a Coupling,
     targets: &'a [f64],
     ulp_weight: &'a [f64],
@@ -358,7 +378,7 @@ struct Problem<'a, N> {
     neighbors: N,
 }
 
-impl<'a, N: Fn(u32) -> &'a [u32]> Problem<'a, N> {
+impl<'a, N: Fn(u32) -> &'a [u32]> Neighbourhoods<'a, N> {
     /// Whole-ulp moves for the moving `cells` (sorted), with the minimax search next to
     /// coupled pairs when `thorough`, that lower the predicted relative errors
     /// of the cells they touch (in the sum of squares, without raising the largest), with the
@@ -414,7 +434,7 @@ impl<'a, N: Fn(u32) -> &'a [u32]> Problem<'a, N> {
             .map(|a| pairs.find(a as u32) as usize)
             .collect();
         let mut offsets: Vec<i64> = (0..cells.len())
-            .map(|a| (real[a] - real[root[a]]).round() as i64)
+            .map(|a| whole(real[a] - real[root[a]]))
             .collect();
         let coupled = (0..cells.len()).any(|a| root[a] != a);
         let mut best = self.held(&matrix, &errors, &root, &offsets, false)?;
@@ -476,7 +496,7 @@ impl<'a, N: Fn(u32) -> &'a [u32]> Problem<'a, N> {
         }
         let rounded = |shares: &DVector<f64>| {
             let ulps: Vec<i64> = (0..root.len())
-                .map(|a| shares[column[a]].round() as i64 + offsets[a])
+                .map(|a| whole(shares[column[a]]) + offsets[a])
                 .collect();
             let moved = DVector::from_iterator(ulps.len(), ulps.iter().map(|&u| u as f64));
             ((errors + matrix * moved).amax(), ulps)
@@ -486,7 +506,8 @@ impl<'a, N: Fn(u32) -> &'a [u32]> Problem<'a, N> {
         // Where least squares leaves a cell critical, Lawson's reweighting moves the solution
         // towards the smallest largest error: each equation's weight is multiplied by its
         // error, so the errors level out.
-        for _ in 0..if minimax { LAWSON_STEPS } else { 0 } {
+        let steps = if minimax { LAWSON_STEPS } else { 0 };
+        for _ in 0..steps {
             if best.0 <= CRITICAL * self.tolerance {
                 break;
             }
@@ -512,6 +533,11 @@ impl<'a, N: Fn(u32) -> &'a [u32]> Problem<'a, N> {
         }
         Some(best)
     }
+}
+
+/// `x` rounded to whole ulps, within `MAX_MOVE`.
+fn whole(x: f64) -> i64 {
+    x.clamp(-MAX_MOVE, MAX_MOVE).round() as i64
 }
 
 /// The least-squares solution of `matrix x = rhs`, from the normal equations (the columns are
@@ -569,6 +595,64 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    fn direction(rng: &mut ChaCha8Rng) -> [f64; 3] {
+        let z: f64 = rng.gen_range(-1.0..1.0);
+        let phi: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+        let s = (1.0 - z * z).sqrt();
+        [s * phi.cos(), s * phi.sin(), z]
+    }
+
+    #[test]
+    fn areas_next_to_a_close_pair_follow_the_linear_model_ulp_by_ulp() {
+        // A pair 4e-4 rad apart among 2000 centres: one ulp of either cosine moves the pair's
+        // edge by about 1e-12 of the cells' areas, the scale at which the polish works. The
+        // diagram's areas must follow the Jacobian's prediction there, ulp by ulp.
+        let mut rng = ChaCha8Rng::seed_from_u64(23);
+        let mut centres: Vec<[f64; 3]> = (0..2000).map(|_| direction(&mut rng)).collect();
+        let (c, d) = (centres[0], direction(&mut rng));
+        let offset = [0, 1, 2].map(|a| d[a] - (d[0] * c[0] + d[1] * c[1] + d[2] * c[2]) * c[a]);
+        let size = offset.iter().map(|x| x * x).sum::<f64>().sqrt();
+        centres.push([0, 1, 2].map(|a| c[a] + 4e-4 * offset[a] / size));
+        let n = centres.len();
+        let representation = Representation {
+            centres: &centres,
+            min_radius: 0.0,
+            unit: RadiusUnit::Radians,
+            method: crate::Method::Clip,
+        };
+        let radii = vec![0.01; n];
+        let base = evaluate_radii(&representation, radii.clone()).unwrap();
+        let coupling = Coupling::new(&area_jacobian(&base.diagram), n);
+        let partner = (n - 1) as u32;
+        let strong = coupling.of(0).iter().find(|e| e.0 == partner).unwrap().1;
+        assert!(strong > 50.0, "the pair's edge weight is {strong}");
+        let normal = coupling.of(0).iter().find(|e| e.0 != partner).unwrap().0;
+        for k in [0, partner, normal] {
+            for ulps in [1i64, 2, 5] {
+                let t = base.diagram.plane(k)[3];
+                let wanted = f64::from_bits(t.to_bits() - ulps as u64);
+                let k = k as usize;
+                let (radius, reached) =
+                    radius_for_cosine(centres[k], radii[k], RadiusUnit::Radians, wanted).unwrap();
+                assert_eq!(reached, wanted);
+                let mut moved = radii.clone();
+                moved[k] = radius;
+                let after = evaluate_radii(&representation, moved).unwrap();
+                let dw = ulps as f64 * (t - t.next_down()) / t;
+                let own = coupling.diagonal[k] * dw;
+                let mut cells = vec![(k as u32, own)];
+                cells.extend(coupling.of(k as u32).iter().map(|&(j, l)| (j, -l * dw)));
+                for (i, predicted) in cells {
+                    let actual = after.areas[i as usize] - base.areas[i as usize];
+                    assert!(
+                        (actual - predicted).abs() <= 0.02 * own,
+                        "cap {k} down {ulps} ulps: cell {i} moved {actual:e}, predicted {predicted:e}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn radii_are_found_for_cosines_whole_ulps_away() {
         let mut rng = ChaCha8Rng::seed_from_u64(17);
@@ -587,7 +671,9 @@ mod tests {
             // Centres off the unit sphere too: the row's cosine is corrected for `|c|`.
             let centre = [0, 1, 2].map(|_| rng.gen_range(-1.0..1.0f64));
             let (unit, per_radian) = units[rng.gen_range(0..units.len())];
-            let radius = 10f64.powf(rng.gen_range(-6.0..0.0)) * per_radian;
+            // Up to 0.3 rad: there an ulp of the radius moves the cosine by less than an ulp
+            // of it, so every cosine nearby is met (beyond, in km, not all are).
+            let radius = 10f64.powf(rng.gen_range(-6.0..-0.5)) * per_radian;
             let Ok(cap) = Cap::from_vector(centre, radius, unit) else {
                 continue;
             };
