@@ -29,6 +29,7 @@
 //! `same_direction`).
 
 use crate::diagram::Diagram;
+use crate::disjoint_sets::DisjointSets;
 use crate::locate::Locator;
 use crate::parallel::map_chunks;
 use crate::predicates::{caps_meet, direction_in_cap, same_direction, Sign};
@@ -47,42 +48,6 @@ pub struct Components {
     /// `component[i]` for every input row, numbered in order of first appearance
     /// (`component[0] == 0`).
     pub component: Vec<u32>,
-}
-
-/// A disjoint-set forest with path halving and union by size.
-struct DisjointSets {
-    parent: Vec<u32>,
-    size: Vec<u32>,
-}
-
-impl DisjointSets {
-    fn new(n: usize) -> DisjointSets {
-        DisjointSets {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
-        }
-    }
-
-    fn find(&mut self, mut i: u32) -> u32 {
-        while self.parent[i as usize] != i {
-            let grandparent = self.parent[self.parent[i as usize] as usize];
-            self.parent[i as usize] = grandparent;
-            i = grandparent;
-        }
-        i
-    }
-
-    fn join(&mut self, a: u32, b: u32) {
-        let (mut a, mut b) = (self.find(a), self.find(b));
-        if a == b {
-            return;
-        }
-        if self.size[a as usize] < self.size[b as usize] {
-            std::mem::swap(&mut a, &mut b);
-        }
-        self.parent[b as usize] = a;
-        self.size[a as usize] += self.size[b as usize];
-    }
 }
 
 /// The connected components of the union of the closed caps of `diagram`. O(n log n)

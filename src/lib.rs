@@ -84,6 +84,7 @@ pub mod cap;
 mod clip;
 pub mod components;
 pub mod diagram;
+mod disjoint_sets;
 pub mod fit;
 #[cfg(feature = "fuzz")]
 mod fuzz;

@@ -25,6 +25,7 @@ use super::newton::{
     evaluate_radii, max_relative_error, Evaluation, Outcome, Representation, ROUNDING_REGIME,
 };
 use crate::cap::{Cap, RadiusUnit};
+use crate::disjoint_sets::DisjointSets;
 use nalgebra::{DMatrix, DVector};
 
 /// A cell is worked on when its relative error exceeds this fraction of the tolerance.
@@ -418,18 +419,18 @@ impl<'a, N: Fn(u32) -> &'a [u32]> Neighbourhoods<'a, N> {
         // Pairs whose difference must be a whole number of ulps: one ulp of it moves a cell
         // by a good part of the tolerance.
         let index_of = |i: u32| cells.binary_search(&i).ok();
-        let mut pairs = UnionFind::new(cells.len());
+        let mut pairs = DisjointSets::new(cells.len());
         for (a, &i) in cells.iter().enumerate() {
             for &(j, weight) in self.coupling.of(i) {
                 let Some(b) = index_of(j) else { continue };
                 let step = weight * self.ulp_weight[i as usize].max(self.ulp_weight[j as usize]);
                 let smaller = self.targets[i as usize].min(self.targets[j as usize]);
                 if step > STRONG * self.tolerance * smaller {
-                    pairs.union(a as u32, b as u32);
+                    pairs.join(a as u32, b as u32);
                 }
             }
         }
-        // Each cell's whole-ulp offset from the first cell of its coupled set.
+        // Each cell's whole-ulp offset from its coupled set's representative.
         let root: Vec<usize> = (0..cells.len())
             .map(|a| pairs.find(a as u32) as usize)
             .collect();
@@ -558,35 +559,6 @@ fn least_squares(matrix: &DMatrix<f64>, rhs: &DVector<f64>) -> Option<DVector<f6
         }
     };
     x.iter().all(|v| v.is_finite()).then_some(x)
-}
-
-/// Disjoint sets of indices, for grouping cells.
-struct UnionFind {
-    parent: Vec<u32>,
-}
-
-impl UnionFind {
-    fn new(n: usize) -> UnionFind {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-        }
-    }
-
-    fn find(&mut self, mut i: u32) -> u32 {
-        while self.parent[i as usize] != i {
-            let up = self.parent[self.parent[i as usize] as usize];
-            self.parent[i as usize] = up;
-            i = up;
-        }
-        i
-    }
-
-    fn union(&mut self, a: u32, b: u32) {
-        let (a, b) = (self.find(a), self.find(b));
-        if a != b {
-            self.parent[a.max(b) as usize] = a.min(b);
-        }
-    }
 }
 
 #[cfg(test)]
