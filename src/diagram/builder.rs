@@ -778,26 +778,15 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
     // turning angle below is scale-free): the bisector's, from the two generators' rows, which
     // stays accurate when the generators (or the edge's endpoints) are very close together.
     let edge_normal = |k: usize| bisector_direction(diagram.plane(i), diagram.plane(neighbors[k]));
-    if (1..m).all(|k| dot(at(0), at(k)) > 0.25) {
+    let v0 = at(0);
+    if (1..m).all(|k| dot(v0, at(k)) > 0.25) {
         // The fan's half areas add up to less than pi (the cell lies in the hemisphere around
         // v0), so their sum is the argument of the product of their phasors: one atan2 per
         // cell. A phasor's size is at most 4.2, so the product is rescaled every 64 factors,
         // long before it could overflow (4.2^64 < 10^40).
-        let normal = |k: usize| moderate(edge_normal(k % m));
-        let corner =
-            |k: usize, before: [f64; 3], after: [f64; 3]| edge_crossing(before, after, at(k));
-        let (mut before, mut after) = (normal(m - 1), normal(0));
-        let v0 = corner(0, before, after);
-        before = after;
-        after = normal(1);
-        let mut here = corner(1, before, after);
         let (mut re, mut im) = (1.0, 0.0);
         for k in 1..m - 1 {
-            before = after;
-            after = normal(k + 1);
-            let next = corner(k + 1, before, after);
-            let (x, y) = half_area_phasor(v0, here, next);
-            here = next;
+            let (x, y) = half_area_phasor(v0, at(k), at(k + 1));
             (re, im) = (re * x - im * y, re * y + im * x);
             if k % 64 == 0 {
                 let size = re.abs() + im.abs();
@@ -814,37 +803,6 @@ fn polygon_area(diagram: &Diagram, i: u32, cell: std::ops::Range<usize>) -> f64 
         before = after;
     }
     2.0 * PI - turning
-}
-
-/// `v` scaled by a power of two (exactly) when its largest entry is outside `[2^-200, 2^200]`,
-/// so that products of a few such vectors neither underflow nor overflow; zero stays zero.
-fn moderate(v: [f64; 3]) -> [f64; 3] {
-    const LOW: f64 = f64::from_bits((1023 - 200) << 52);
-    const HIGH: f64 = f64::from_bits((1023 + 200) << 52);
-    let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    if (LOW..=HIGH).contains(&largest) {
-        v
-    } else {
-        scale_to_unit_range(v).unwrap_or([0.0; 3])
-    }
-}
-
-/// A cell's vertex again, as the crossing of the great circles of its two edges, whose
-/// normals `before` and `after` (from the rows, largest entries within `2^±200`) are accurate
-/// to a few ulps however close the generators are; `stored`, the facet normal through the three
-/// dual points, is only accurate to about `u / d` for dual points `d` apart, and its error would
-/// move the cell's area by that much times the edge's length. The crossing is accurate where
-/// the circles cross steeply; where they cross at a shallow angle (sine below 1/16) the stored
-/// vertex is kept. The stored vertex also gives the crossing's sign.
-fn edge_crossing(before: [f64; 3], after: [f64; 3], stored: [f64; 3]) -> [f64; 3] {
-    let v = cross(before, after);
-    let size = dot(v, v);
-    if size > dot(before, before) * dot(after, after) / 256.0 {
-        let scale = if dot(v, stored) < 0.0 { -1.0 } else { 1.0 } / size.sqrt();
-        v.map(|x| x * scale)
-    } else {
-        stored
-    }
 }
 
 /// The angle in `[0, pi]` between two nonzero vectors of any length, for a convex turn (a

@@ -576,15 +576,15 @@ mod tests {
 
     #[test]
     fn areas_next_to_a_close_pair_follow_the_linear_model_ulp_by_ulp() {
-        // A pair 4e-4 rad apart among 2000 centres: one ulp of either cosine moves the pair's
-        // edge by about 1e-12 of the cells' areas, the scale at which the polish works. The
+        // A pair 1e-5 rad apart among 2000 centres: one ulp of either cosine moves the pair's
+        // edge by about 1e-10 of the cells' areas, the scale at which the polish works. The
         // diagram's areas must follow the Jacobian's prediction there, ulp by ulp.
         let mut rng = ChaCha8Rng::seed_from_u64(23);
         let mut centres: Vec<[f64; 3]> = (0..2000).map(|_| direction(&mut rng)).collect();
         let (c, d) = (centres[0], direction(&mut rng));
         let offset = [0, 1, 2].map(|a| d[a] - (d[0] * c[0] + d[1] * c[1] + d[2] * c[2]) * c[a]);
         let size = offset.iter().map(|x| x * x).sum::<f64>().sqrt();
-        centres.push([0, 1, 2].map(|a| c[a] + 4e-4 * offset[a] / size));
+        centres.push([0, 1, 2].map(|a| c[a] + 1e-5 * offset[a] / size));
         let n = centres.len();
         let representation = Representation {
             centres: &centres,
@@ -597,7 +597,7 @@ mod tests {
         let coupling = Coupling::new(&area_jacobian(&base.diagram), n);
         let partner = (n - 1) as u32;
         let strong = coupling.of(0).iter().find(|e| e.0 == partner).unwrap().1;
-        assert!(strong > 50.0, "the pair's edge weight is {strong}");
+        assert!(strong > 1000.0, "the pair's edge weight is {strong}");
         let normal = coupling.of(0).iter().find(|e| e.0 != partner).unwrap().0;
         for k in [0, partner, normal] {
             for ulps in [1i64, 2, 5] {
