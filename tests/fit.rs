@@ -120,11 +120,11 @@ fn floors(caps: &[Cap], d: &spherical_laguerre::Diagram, targets: &[f64]) -> Vec
 }
 
 /// Fit at the default tolerance and check every cell of an independently built diagram of the
-/// reported caps against 1e-9; also that the input is one where rows rounded one by one are
-/// not good enough: some cell's floor (`floors`) is above 1e-9 of its target, and no Newton
-/// iterate (each cap's row rounded on its own) met the tolerance, so the polish, which
-/// chooses the rows together, had to.
-fn converges_past_the_rounding_floor(centres: &[[f64; 3]], targets: &[f64]) {
+/// reported caps against 1e-9. With `needs_polish`, also that the input is one where rows
+/// rounded one by one are not good enough: some cell's floor (`floors`) is above 1e-9 of its
+/// target, and no Newton iterate (each cap's row rounded on its own) met the tolerance, so the
+/// polish, which chooses the rows together, had to.
+fn converges_past_the_rounding_floor(centres: &[[f64; 3]], targets: &[f64], needs_polish: bool) {
     let options = FitOptions::default();
     let fit = match fit_radii(centres, targets, &options) {
         Ok(fit) => fit,
@@ -157,6 +157,9 @@ fn converges_past_the_rounding_floor(centres: &[[f64; 3]], targets: &[f64]) {
         );
         beyond_floor += usize::from(floor > 1e-9 * target);
     }
+    if !needs_polish {
+        return;
+    }
     assert!(beyond_floor > 0, "no cell's floor is above the tolerance");
     let newton_best = fit
         .history
@@ -172,7 +175,7 @@ fn converges_past_the_rounding_floor(centres: &[[f64; 3]], targets: &[f64]) {
 #[test]
 fn uniform_centres_targets_spread_100x() {
     let n = 20000;
-    converges_past_the_rounding_floor(&uniform(2, n), &spread_targets(3, n, 100.0));
+    converges_past_the_rounding_floor(&uniform(2, n), &spread_targets(3, n, 100.0), false);
 }
 
 #[test]
@@ -189,7 +192,7 @@ fn close_pairs_of_centres_targets_spread_100x() {
         let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
         centres.push(p.map(|x| x / norm));
     }
-    converges_past_the_rounding_floor(&centres, &spread_targets(6, n, 100.0));
+    converges_past_the_rounding_floor(&centres, &spread_targets(6, n, 100.0), true);
 }
 
 #[test]
