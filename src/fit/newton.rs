@@ -300,13 +300,10 @@ pub(crate) fn newton(
 
 /// The residual less its sum, spread over the cells in proportion to their targets.
 ///
-/// The areas and the targets both add up to 4 pi, so the residual sums to zero but for the
-/// rounding of the areas. Its cells' rounding does not cancel, though: near the floor each
-/// cell's residual is a few ulps of noise, and their sum over n cells grows like `sqrt(n)`.
-/// `L p = -r` has a solution only for `r` summing to zero; the solve holds the last weight
-/// fixed and drops the last row, so the sum of the others would land on the last cell, at
-/// `1e-9` of its area at `1e5` cells. Spread evenly in relative terms, it costs each cell
-/// `|sum| / (4 pi)`, under `1e-13`.
+/// `L p = -r` has a solution only for `r` summing to zero, but the rounded areas and targets
+/// sum to `4 pi` only to a few ulps. The solve holds the last weight fixed and drops the last
+/// row, so whatever does not cancel lands on the last cell: at `1e5` cells it ended 1.3e-9 of
+/// its area off, the largest error of the fit (with the sum spread, 9e-12).
 fn balanced(residual: &[f64], targets: &[f64]) -> Vec<f64> {
     let sum: f64 = residual.iter().sum();
     let share = sum / targets.iter().sum::<f64>();

@@ -71,17 +71,21 @@ pub(crate) fn polish(
     if outcome.max_relative_error <= tolerance || outcome.max_relative_error > ROUNDING_REGIME {
         return outcome;
     }
-    let Some(mut evaluation) = outcome.diagram.take().map_or_else(
-        || evaluate_radii(representation, outcome.radii.clone()),
-        |diagram| {
-            Some(Evaluation {
-                diagram,
-                areas: outcome.areas.clone(),
-                radii: outcome.radii.clone(),
-            })
+    let radii = std::mem::take(&mut outcome.radii);
+    let areas = std::mem::take(&mut outcome.areas);
+    let mut evaluation = match outcome.diagram.take() {
+        Some(diagram) => Evaluation {
+            diagram,
+            areas,
+            radii,
         },
-    ) else {
-        return outcome;
+        None => match evaluate_radii(representation, radii.clone()) {
+            Some(evaluation) => evaluation,
+            None => {
+                (outcome.radii, outcome.areas) = (radii, areas);
+                return outcome;
+            }
+        },
     };
     for _ in 0..MAX_ROUNDS {
         if outcome.max_relative_error <= tolerance {
@@ -101,10 +105,10 @@ pub(crate) fn polish(
         }
         outcome.max_relative_error = error;
         outcome.weights = weights;
-        outcome.radii = trial.radii.clone();
-        outcome.areas = trial.areas.clone();
         evaluation = trial;
     }
+    outcome.radii = evaluation.radii;
+    outcome.areas = evaluation.areas;
     outcome.diagram = Some(evaluation.diagram);
     outcome
 }
@@ -160,7 +164,6 @@ fn plan_moves(targets: &[f64], tolerance: f64, evaluation: &Evaluation) -> Optio
         targets,
         ulp_weight: &ulp_weight,
         tolerance,
-        neighbors: |i: u32| diagram.neighbors(i),
     };
     let mut planned = vec![0i64; n];
     let mut reached_yet = vec![false; n];
@@ -291,6 +294,13 @@ fn radius_for_cosine(
     }
     // `near` is on the side of `wanted` where the cosine is still on `here`'s side; `far` past it.
     let grow = wanted < here;
+    let past = |value: f64| {
+        if grow {
+            value <= wanted
+        } else {
+            value >= wanted
+        }
+    };
     let mut near = start;
     let mut stride: u64 = 1;
     let far = loop {
@@ -300,7 +310,7 @@ fn radius_for_cosine(
             near.checked_sub(stride)?
         };
         let value = cosine(candidate)?;
-        if (grow && value <= wanted) || (!grow && value >= wanted) {
+        if past(value) {
             break candidate;
         }
         near = candidate;
@@ -310,7 +320,7 @@ fn radius_for_cosine(
     while near.abs_diff(far) > 1 {
         let middle = near.min(far) + near.abs_diff(far) / 2;
         let value = cosine(middle)?;
-        if (grow && value <= wanted) || (!grow && value >= wanted) {
+        if past(value) {
             far = middle;
         } else {
             near = middle;
@@ -371,15 +381,14 @@ struct Solution {
 }
 
 /// What each neighbourhood is solved from.
-struct Neighbourhoods<'a, N> {
+struct Neighbourhoods<'a> {
     coupling: &'a Coupling,
     targets: &'a [f64],
     ulp_weight: &'a [f64],
     tolerance: f64,
-    neighbors: N,
 }
 
-impl<'a, N: Fn(u32) -> &'a [u32]> Neighbourhoods<'a, N> {
+impl Neighbourhoods<'_> {
     /// Whole-ulp moves for the moving `cells` (sorted), with the minimax search next to
     /// coupled pairs when `thorough`, that lower the predicted relative errors
     /// of the cells they touch (in the sum of squares, without raising the largest), with the
@@ -391,7 +400,7 @@ impl<'a, N: Fn(u32) -> &'a [u32]> Neighbourhoods<'a, N> {
         // The equations: every cell whose area a moving cell changes.
         let mut equations: Vec<u32> = cells.to_vec();
         for &k in cells {
-            equations.extend_from_slice((self.neighbors)(k));
+            equations.extend(self.coupling.of(k).iter().map(|&(j, _)| j));
         }
         equations.sort_unstable();
         equations.dedup();
@@ -447,7 +456,10 @@ impl<'a, N: Fn(u32) -> &'a [u32]> Neighbourhoods<'a, N> {
             for change in [-1, 1] {
                 offsets[a] += change;
                 match self.held(&matrix, &errors, &root, &offsets, false) {
-                    Some(candidate) if candidate.0 < best.0 => best = candidate,
+                    Some(candidate) if candidate.0 < best.0 => {
+                        best = candidate;
+                        break;
+                    }
                     _ => offsets[a] -= change,
                 }
             }
